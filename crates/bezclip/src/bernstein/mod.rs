@@ -1,0 +1,429 @@
+//! The Bernstein toolkit: the one place where polynomials are built.
+//!
+//! A [`Bernstein`] is a polynomial on \[0, 1\] written in the Bernstein basis of
+//! degree n,
+//!
+//! ```text
+//! p(t) = Σ_{k=0..n} c_k B_k^n(t),   B_k^n(t) = C(n,k) t^k (1-t)^(n-k).
+//! ```
+//!
+//! Its control polygon is the points (k/n, c_k); the graph of p lies in their
+//! convex hull, so `min c_k <= p(t) <= max c_k` on \[0, 1\] (the bound every
+//! sign test of the paper uses). Every query builds its functions (distance,
+//! sphere test, tangency condition, metaball field) from the operations here:
+//! evaluation, split, restriction, product, derivative, degree elevation,
+//! sums at unequal degrees. [`bivariate`] holds the tensor-product version
+//! and [`rational`] numerator/denominator pairs.
+//!
+//! All operations are exact in exact arithmetic; in floating point the
+//! de Casteljau based ones are backward stable (errors of a few ulps of the
+//! largest |c_k| per level).
+
+pub mod bivariate;
+pub mod rational;
+
+use smallvec::SmallVec;
+
+/// Coefficient storage: inline up to degree 31, on the heap beyond.
+pub type Coeffs = SmallVec<[f64; 32]>;
+
+/// Binomial coefficients C(n, k) for n < [`BINOMIAL_TABLE_SIZE`], exact in f64.
+const BINOMIAL_TABLE_SIZE: usize = 64;
+
+static BINOMIAL: [[f64; BINOMIAL_TABLE_SIZE]; BINOMIAL_TABLE_SIZE] = binomial_table();
+
+const fn binomial_table() -> [[f64; BINOMIAL_TABLE_SIZE]; BINOMIAL_TABLE_SIZE] {
+    let mut t = [[0.0; BINOMIAL_TABLE_SIZE]; BINOMIAL_TABLE_SIZE];
+    let mut n = 0;
+    while n < BINOMIAL_TABLE_SIZE {
+        t[n][0] = 1.0;
+        let mut k = 1;
+        while k <= n {
+            t[n][k] = t[n - 1][k - 1] + if k < n { t[n - 1][k] } else { 0.0 };
+            k += 1;
+        }
+        n += 1;
+    }
+    t
+}
+
+/// C(n, k) as f64 (exact for n < 64; a correctly rounded product beyond).
+pub fn binomial(n: usize, k: usize) -> f64 {
+    if k > n {
+        return 0.0;
+    }
+    if n < BINOMIAL_TABLE_SIZE {
+        return BINOMIAL[n][k];
+    }
+    let k = k.min(n - k);
+    let mut r = 1.0;
+    for i in 0..k {
+        r = r * (n - i) as f64 / (i + 1) as f64;
+    }
+    r.round()
+}
+
+/// A polynomial on \[0, 1\] in the Bernstein basis of its degree.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Bernstein {
+    coeffs: Coeffs,
+}
+
+impl Bernstein {
+    /// The polynomial with these Bernstein coefficients (degree = len - 1).
+    ///
+    /// # Panics
+    /// If `coeffs` is empty.
+    pub fn new(coeffs: &[f64]) -> Self {
+        assert!(!coeffs.is_empty(), "a Bernstein polynomial needs at least one coefficient");
+        Self { coeffs: Coeffs::from_slice(coeffs) }
+    }
+
+    /// From owned storage (see [`Bernstein::new`]).
+    pub fn from_coeffs(coeffs: Coeffs) -> Self {
+        assert!(!coeffs.is_empty(), "a Bernstein polynomial needs at least one coefficient");
+        Self { coeffs }
+    }
+
+    /// The constant `value`, written at `degree`.
+    pub fn constant(value: f64, degree: usize) -> Self {
+        Self { coeffs: smallvec::smallvec![value; degree + 1] }
+    }
+
+    /// Degree n (the basis degree, not necessarily the exact algebraic degree).
+    pub fn degree(&self) -> usize {
+        self.coeffs.len() - 1
+    }
+
+    /// The Bernstein coefficients c_0..c_n.
+    pub fn coeffs(&self) -> &[f64] {
+        &self.coeffs
+    }
+
+    /// Mutable coefficients.
+    pub fn coeffs_mut(&mut self) -> &mut [f64] {
+        &mut self.coeffs
+    }
+
+    /// p(t) by de Casteljau's algorithm (stable for t in \[0, 1\], valid for any t).
+    pub fn eval(&self, t: f64) -> f64 {
+        eval_coeffs(&self.coeffs, t)
+    }
+
+    /// (p(t), p'(t)) from one de Casteljau pass.
+    pub fn eval_with_derivative(&self, t: f64) -> (f64, f64) {
+        let n = self.degree();
+        if n == 0 {
+            return (self.coeffs[0], 0.0);
+        }
+        let mut b: Coeffs = self.coeffs.clone();
+        let s = 1.0 - t;
+        for r in 1..n {
+            for k in 0..=n - r {
+                b[k] = s * b[k] + t * b[k + 1];
+            }
+        }
+        let d = n as f64 * (b[1] - b[0]);
+        (s * b[0] + t * b[1], d)
+    }
+
+    /// The two halves at t: left is p on \[0, t\], right is p on \[t, 1\], each
+    /// reparametrized to \[0, 1\].
+    pub fn split_at(&self, t: f64) -> (Bernstein, Bernstein) {
+        let n = self.degree();
+        let mut left = Coeffs::with_capacity(n + 1);
+        let mut right: Coeffs = self.coeffs.clone();
+        let s = 1.0 - t;
+        left.push(right[0]);
+        for r in 1..=n {
+            for k in 0..=n - r {
+                right[k] = s * right[k] + t * right[k + 1];
+            }
+            left.push(right[0]);
+        }
+        (Bernstein { coeffs: left }, Bernstein { coeffs: right })
+    }
+
+    /// p restricted to \[a, b\] ⊆ \[0, 1\] and reparametrized to \[0, 1\].
+    pub fn restrict(&self, a: f64, b: f64) -> Bernstein {
+        let mut c = self.coeffs.clone();
+        restrict_in_place(&mut c, a, b);
+        Bernstein { coeffs: c }
+    }
+
+    /// p' as a polynomial of degree n - 1 (degree 0 and value 0 for a constant).
+    pub fn derivative(&self) -> Bernstein {
+        let n = self.degree();
+        if n == 0 {
+            return Bernstein::constant(0.0, 0);
+        }
+        let nf = n as f64;
+        let coeffs = self.coeffs.windows(2).map(|w| nf * (w[1] - w[0])).collect();
+        Bernstein { coeffs }
+    }
+
+    /// The same polynomial written at degree n + r.
+    pub fn elevate(&self, r: usize) -> Bernstein {
+        if r == 0 {
+            return self.clone();
+        }
+        let n = self.degree();
+        let m = n + r;
+        let mut coeffs = Coeffs::with_capacity(m + 1);
+        for k in 0..=m {
+            let lo = k.saturating_sub(r);
+            let hi = k.min(n);
+            let mut acc = 0.0;
+            for i in lo..=hi {
+                acc += binomial(n, i) * binomial(r, k - i) * self.coeffs[i];
+            }
+            coeffs.push(acc / binomial(m, k));
+        }
+        Bernstein { coeffs }
+    }
+
+    /// The same polynomial written at `degree` (>= its degree).
+    ///
+    /// # Panics
+    /// If `degree` is below the current degree.
+    pub fn elevate_to(&self, degree: usize) -> Bernstein {
+        assert!(degree >= self.degree(), "cannot elevate to a lower degree");
+        self.elevate(degree - self.degree())
+    }
+
+    /// p · q at degree n + m (the binomial product formula).
+    pub fn mul(&self, other: &Bernstein) -> Bernstein {
+        let n = self.degree();
+        let m = other.degree();
+        if m == 0 {
+            return self.scale(other.coeffs[0]);
+        }
+        if n == 0 {
+            return other.scale(self.coeffs[0]);
+        }
+        let mut coeffs: Coeffs = smallvec::smallvec![0.0; n + m + 1];
+        for i in 0..=n {
+            let a = binomial(n, i) * self.coeffs[i];
+            for j in 0..=m {
+                coeffs[i + j] += a * binomial(m, j) * other.coeffs[j];
+            }
+        }
+        for (k, c) in coeffs.iter_mut().enumerate() {
+            *c /= binomial(n + m, k);
+        }
+        Bernstein { coeffs }
+    }
+
+    /// p².
+    pub fn square(&self) -> Bernstein {
+        self.mul(self)
+    }
+
+    /// p + q, written at the larger degree.
+    pub fn add(&self, other: &Bernstein) -> Bernstein {
+        self.combine(other, 1.0)
+    }
+
+    /// p - q, written at the larger degree.
+    pub fn sub(&self, other: &Bernstein) -> Bernstein {
+        self.combine(other, -1.0)
+    }
+
+    /// p + s·q at the larger degree.
+    pub fn add_scaled(&self, other: &Bernstein, s: f64) -> Bernstein {
+        self.combine(other, s)
+    }
+
+    fn combine(&self, other: &Bernstein, s: f64) -> Bernstein {
+        let d = self.degree().max(other.degree());
+        let a = if self.degree() < d { self.elevate_to(d) } else { self.clone() };
+        let mut out = a;
+        if other.degree() < d {
+            let b = other.elevate_to(d);
+            out.coeffs.iter_mut().zip(b.coeffs.iter()).for_each(|(x, y)| *x += s * y);
+        } else {
+            out.coeffs.iter_mut().zip(other.coeffs.iter()).for_each(|(x, y)| *x += s * y);
+        }
+        out
+    }
+
+    /// s · p.
+    pub fn scale(&self, s: f64) -> Bernstein {
+        Bernstein { coeffs: self.coeffs.iter().map(|c| c * s).collect() }
+    }
+
+    /// p + s (a constant shift: every coefficient moves by s).
+    pub fn shift(&self, s: f64) -> Bernstein {
+        Bernstein { coeffs: self.coeffs.iter().map(|c| c + s).collect() }
+    }
+
+    /// (min c_k, max c_k): bounds of p on \[0, 1\] by the convex hull property.
+    pub fn bounds(&self) -> (f64, f64) {
+        coeff_bounds(&self.coeffs)
+    }
+
+    /// max |c_k|: a bound of |p| on \[0, 1\] and the scale of its roundoff.
+    pub fn max_abs(&self) -> f64 {
+        self.coeffs.iter().fold(0.0, |m, c| m.max(c.abs()))
+    }
+
+    /// True when every coefficient is strictly positive or every one strictly
+    /// negative: a proof that p has no zero on \[0, 1\].
+    pub fn has_one_sign(&self) -> bool {
+        let (lo, hi) = self.bounds();
+        lo > 0.0 || hi < 0.0
+    }
+
+    /// The power-basis coefficients a_0..a_n with p(t) = Σ a_i t^i (for tests
+    /// and references; ill-conditioned at high degree).
+    pub fn to_power_basis(&self) -> Vec<f64> {
+        let n = self.degree();
+        let mut a = vec![0.0; n + 1];
+        for k in 0..=n {
+            // B_k^n = C(n,k) t^k Σ_j C(n-k, j) (-t)^j
+            for j in 0..=n - k {
+                let sign = if j % 2 == 0 { 1.0 } else { -1.0 };
+                a[k + j] += self.coeffs[k] * binomial(n, k) * binomial(n - k, j) * sign;
+            }
+        }
+        a
+    }
+}
+
+/// de Casteljau on a coefficient slice.
+pub fn eval_coeffs(c: &[f64], t: f64) -> f64 {
+    let n = c.len() - 1;
+    if n == 0 {
+        return c[0];
+    }
+    let mut b: Coeffs = Coeffs::from_slice(c);
+    let s = 1.0 - t;
+    for r in 1..=n {
+        for k in 0..=n - r {
+            b[k] = s * b[k] + t * b[k + 1];
+        }
+    }
+    b[0]
+}
+
+/// (min, max) of a coefficient slice.
+pub fn coeff_bounds(c: &[f64]) -> (f64, f64) {
+    c.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| (lo.min(x), hi.max(x)))
+}
+
+/// Restrict coefficients on \[0, 1\] to \[a, b\] (0 <= a < b <= 1), in place.
+pub fn restrict_in_place(c: &mut [f64], a: f64, b: f64) {
+    let n = c.len() - 1;
+    if n == 0 {
+        return;
+    }
+    // Keep [0, b]: the left half of a split at b.
+    if b < 1.0 {
+        let s = 1.0 - b;
+        // In-place left part: after pass r, c[n-r..] hold... use the standard
+        // trick of computing from the right end.
+        for r in 1..=n {
+            for k in (r..=n).rev() {
+                c[k] = s * c[k - 1] + b * c[k];
+            }
+        }
+    }
+    // Now c is p on [0, b]; keep [a/b, 1] of it: the right half of a split.
+    if a > 0.0 {
+        let t = a / b;
+        let s = 1.0 - t;
+        for r in 1..=n {
+            for k in 0..=n - r {
+                c[k] = s * c[k] + t * c[k + 1];
+            }
+        }
+    }
+}
+
+/// The dot product Σ_c x_c · y_c of two lists of polynomials (each product
+/// at degree deg x_c + deg y_c), used for P'·(P-Q) and |P-Q|².
+pub fn dot(x: &[Bernstein], y: &[Bernstein]) -> Bernstein {
+    assert_eq!(x.len(), y.len(), "dot needs lists of the same length");
+    let mut acc = x[0].mul(&y[0]);
+    for (a, b) in x.iter().zip(y).skip(1) {
+        acc = acc.add(&a.mul(b));
+    }
+    acc
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn power_eval(a: &[f64], t: f64) -> f64 {
+        a.iter().rev().fold(0.0, |acc, c| acc * t + c)
+    }
+
+    #[test]
+    fn binomials_are_pascal() {
+        assert_eq!(binomial(5, 2), 10.0);
+        assert_eq!(binomial(10, 0), 1.0);
+        assert_eq!(binomial(63, 31), 916312070471295267.0);
+        assert_eq!(binomial(70, 3), 54740.0);
+    }
+
+    #[test]
+    fn eval_matches_power_basis() {
+        let p = Bernstein::new(&[1.0, -2.0, 0.5, 3.0, -1.0]);
+        let a = p.to_power_basis();
+        for i in 0..=10 {
+            let t = i as f64 / 10.0;
+            assert!((p.eval(t) - power_eval(&a, t)).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn split_and_restrict_reproduce_the_polynomial() {
+        let p = Bernstein::new(&[0.3, -1.0, 2.0, 0.7, -0.2, 1.1]);
+        let (l, r) = p.split_at(0.3);
+        for i in 0..=10 {
+            let s = i as f64 / 10.0;
+            assert!((l.eval(s) - p.eval(0.3 * s)).abs() < 1e-13);
+            assert!((r.eval(s) - p.eval(0.3 + 0.7 * s)).abs() < 1e-13);
+        }
+        let q = p.restrict(0.2, 0.65);
+        for i in 0..=10 {
+            let s = i as f64 / 10.0;
+            assert!((q.eval(s) - p.eval(0.2 + 0.45 * s)).abs() < 1e-13);
+        }
+    }
+
+    #[test]
+    fn product_derivative_elevation() {
+        let p = Bernstein::new(&[1.0, 2.0, -1.0]);
+        let q = Bernstein::new(&[0.5, -0.5, 2.0, 1.0]);
+        let pq = p.mul(&q);
+        assert_eq!(pq.degree(), 5);
+        let e = p.elevate(3);
+        let d = q.derivative();
+        let h = 1e-6;
+        for i in 0..=10 {
+            let t = i as f64 / 10.0;
+            assert!((pq.eval(t) - p.eval(t) * q.eval(t)).abs() < 1e-13);
+            assert!((e.eval(t) - p.eval(t)).abs() < 1e-13);
+            let fd = (q.eval(t + h) - q.eval(t - h)) / (2.0 * h);
+            assert!((d.eval(t) - fd).abs() < 1e-7);
+            let (v, dv) = q.eval_with_derivative(t);
+            assert!((v - q.eval(t)).abs() < 1e-14 && (dv - d.eval(t)).abs() < 1e-12);
+        }
+        let s = p.sub(&q);
+        assert!((s.eval(0.37) - (p.eval(0.37) - q.eval(0.37))).abs() < 1e-13);
+    }
+
+    #[test]
+    fn bounds_enclose_values() {
+        let p = Bernstein::new(&[0.2, 1.5, -0.7, 0.4]);
+        let (lo, hi) = p.bounds();
+        for i in 0..=100 {
+            let v = p.eval(i as f64 / 100.0);
+            assert!(lo <= v && v <= hi);
+        }
+        assert!(Bernstein::new(&[0.1, 0.2, 3.0]).has_one_sign());
+        assert!(!p.has_one_sign());
+    }
+}

@@ -1,0 +1,111 @@
+//! Convex-hull clipping of a Bernstein control polygon against the t axis.
+//!
+//! The graph of p(t) = Σ c_k B_k^n(t) lies in the convex hull of the control
+//! points (k/n, c_k). At abscissa x the hull spans \[lower(x), upper(x)\]
+//! where `lower` is the convex lower chain and `upper` the concave upper
+//! chain. Every t with |p(t)| <= band therefore satisfies
+//! `lower(t) <= band` and `upper(t) >= -band`; each condition holds on an
+//! interval (a sublevel set of a convex function), and their intersection is
+//! the clipped interval. With `band = 0` this is Nishita's clipping against
+//! the axis; a positive band keeps near-zeros (touchings within tolerance).
+
+use smallvec::SmallVec;
+
+type Chain = SmallVec<[usize; 32]>;
+
+fn cross(c: &[f64], n: f64, o: usize, a: usize, b: usize) -> f64 {
+    let (ox, oy) = (o as f64 / n, c[o]);
+    let (ax, ay) = (a as f64 / n, c[a]);
+    let (bx, by) = (b as f64 / n, c[b]);
+    (ax - ox) * (by - oy) - (ay - oy) * (bx - ox)
+}
+
+/// Lower (`lower = true`) or upper chain of the points (k/n, c_k), left to right.
+fn chain(c: &[f64], lower: bool) -> Chain {
+    let n = (c.len() - 1) as f64;
+    let mut h: Chain = SmallVec::new();
+    for k in 0..c.len() {
+        while h.len() >= 2 {
+            let z = cross(c, n, h[h.len() - 2], h[h.len() - 1], k);
+            if (lower && z <= 0.0) || (!lower && z >= 0.0) {
+                h.pop();
+            } else {
+                break;
+            }
+        }
+        h.push(k);
+    }
+    h
+}
+
+/// The interval of x where the chain's value satisfies `inside(y)`, given the
+/// chain is convex (lower) or concave (upper) so that the set is one interval.
+/// `level` is the crossing value (band for the lower chain, -band for the upper).
+fn sublevel(c: &[f64], h: &Chain, level: f64, lower: bool) -> Option<(f64, f64)> {
+    let n = (c.len() - 1) as f64;
+    let ok = |y: f64| if lower { y <= level } else { y >= level };
+    let first = h.iter().position(|&k| ok(c[k]))?;
+    let last = h.iter().rposition(|&k| ok(c[k]))?;
+    let cross_at = |i: usize, j: usize| {
+        let (xi, yi) = (h[i] as f64 / n, c[h[i]]);
+        let (xj, yj) = (h[j] as f64 / n, c[h[j]]);
+        let s = (yi - level) / (yi - yj);
+        xi + s.clamp(0.0, 1.0) * (xj - xi)
+    };
+    let lo = if first == 0 { 0.0 } else { cross_at(first - 1, first) };
+    let hi = if last == h.len() - 1 { 1.0 } else { cross_at(last + 1, last) };
+    Some((lo, hi))
+}
+
+/// The sub-interval of \[0, 1\] where the convex hull of the control polygon
+/// meets the band |y| <= `band`, or `None` when it misses it (a proof that
+/// |p| > band on \[0, 1\]).
+pub fn clip_to_band(c: &[f64], band: f64) -> Option<(f64, f64)> {
+    if c.len() == 1 {
+        return if c[0].abs() <= band { Some((0.0, 1.0)) } else { None };
+    }
+    let lower = chain(c, true);
+    let (a0, a1) = sublevel(c, &lower, band, true)?;
+    let upper = chain(c, false);
+    let (b0, b1) = sublevel(c, &upper, -band, false)?;
+    let lo = a0.max(b0);
+    let hi = a1.min(b1);
+    if lo <= hi {
+        Some((lo, hi))
+    } else {
+        None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn clips_a_line_to_its_root() {
+        let (lo, hi) = clip_to_band(&[-1.0, 0.0, 1.0], 0.0).unwrap();
+        assert!((lo - 0.5).abs() < 1e-15 && (hi - 0.5).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_leftmost_crossing_comes_from_the_hull_not_the_first_point() {
+        // Points (0,10), (0.5,1), (1,-1): the lower edge (0.5,1)-(1,-1) crosses at 0.75,
+        // the upper edge (0,10)-(1,-1) at 10/11.
+        let (lo, hi) = clip_to_band(&[10.0, 1.0, -1.0], 0.0).unwrap();
+        assert!((lo - 0.75).abs() < 1e-15, "{lo}");
+        assert!((hi - 10.0 / 11.0).abs() < 1e-15, "{hi}");
+    }
+
+    #[test]
+    fn misses_when_one_signed() {
+        assert!(clip_to_band(&[1.0, 0.2, 3.0], 0.0).is_none());
+        assert!(clip_to_band(&[1.0, 0.2, 3.0], 0.5).is_some());
+    }
+
+    #[test]
+    fn two_sided_polygon() {
+        // 1, -1, -1, 1: roots near the ends; hull spans crossings at 1/6 and 5/6.
+        let (lo, hi) = clip_to_band(&[1.0, -1.0, -1.0, 1.0], 0.0).unwrap();
+        assert!((lo - 1.0 / 6.0).abs() < 1e-15 && (hi - 5.0 / 6.0).abs() < 1e-15);
+    }
+}

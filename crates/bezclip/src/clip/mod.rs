@@ -1,0 +1,525 @@
+//! Bézier clipping: every zero in \[0, 1\] of a Bernstein polynomial.
+//!
+//! # How it works
+//!
+//! A piece of p (its coefficients on a sub-interval \[a, b\]) is examined:
+//!
+//! 1. **Sign test.** If every coefficient exceeds the value tolerance (or every
+//!    one is below its negative), |p| > tolerance on the piece: no zero.
+//! 2. **Monotone piece.** If the differences c_{k+1} - c_k have one sign, p is
+//!    monotone: it has a zero iff its end values differ in sign, and clipping
+//!    converges to it quadratically ([`converge_monotone`]).
+//! 3. **Convex or concave piece.** If the second differences have one sign,
+//!    p' is monotone and has one zero t*: the piece is split there into two
+//!    monotone halves. If p(t*) is zero to within the value tolerance (and no
+//!    deeper than roundoff) it is a touching: one zero with `tangent: true`.
+//!    This is what keeps double roots from crawling: plain clipping converges
+//!    only linearly at a double root, but the zero of p' is simple.
+//! 4. **Otherwise clip.** The convex hull of the control polygon meets the band
+//!    |y| <= tolerance on \[lo, hi\] ([`hull::clip_to_band`]); the piece is
+//!    restricted to it. When a clip removes less than [`MIN_CLIP_REDUCTION`]
+//!    of the piece (several zeros, or none yet proven), it is split in two.
+//!
+//! Every reported zero is isolated: it comes from a monotone piece with a
+//! sign change, from a convex piece's checked touching, or (only when a
+//! piece shrinks below the parameter tolerance without resolving, e.g. at a
+//! triple root) from that tiny piece, flagged tangent when no sign changes.
+//!
+//! A polynomial within the value tolerance of zero on all of \[0, 1\] is
+//! reported as one zero interval (a curve lying on a circle), never as a
+//! swarm of points.
+//!
+//! # Limits
+//! Iteration caps are the named constants below; reaching one is a
+//! [`SolveError`], never a silent guess.
+//!
+//! Reference: T. W. Sederberg and T. Nishita, "Curve intersection using
+//! Bézier clipping", CAD 22(9), 1990, doi:10.1016/0010-4485(90)90039-F.
+
+pub mod hull;
+
+use crate::bernstein::{coeff_bounds, eval_coeffs, restrict_in_place, Bernstein, Coeffs};
+
+/// A clip must remove at least this share of a piece, else the piece is split
+/// in two (Sederberg and Nishita use 20 %).
+pub const MIN_CLIP_REDUCTION: f64 = 0.2;
+
+/// Most pieces one solve may examine. A degree-n polynomial has at most n
+/// zeros, and each needs a handful of pieces; 2^14 is far beyond any sane
+/// input and bounds the work on pathological ones.
+pub const MAX_PIECES: usize = 1 << 14;
+
+/// Most clipping steps on one monotone piece. Each step removes at least
+/// 20 % or halves the piece, so 2^8 steps reach any f64 width.
+pub const MAX_CONVERGE_STEPS: usize = 1 << 8;
+
+/// Roundoff allowance (a de Casteljau evaluation errs by about n ulps of max|c|): values below `ROUNDOFF_ULPS · ε · (n+1) · max|c|`
+/// cannot be told from zero.
+pub const ROUNDOFF_ULPS: f64 = 2.0;
+
+/// A piece that stays within the value tolerance over at least this much of
+/// the parameter (and is neither monotone nor convex) is a touching stretch.
+pub const STRETCH_MIN_WIDTH: f64 = 1.0 / (1u64 << 20) as f64;
+
+/// Tolerances of a solve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RootOptions {
+    /// Parameter tolerance: zeros are located to within this width in t.
+    pub param_tol: f64,
+    /// Value tolerance: |p(t)| <= value_tol counts as zero (a touching).
+    pub value_tol: f64,
+}
+
+impl RootOptions {
+    /// Options with both tolerances (negative or non-finite values are clamped
+    /// to the machine floor).
+    pub fn new(param_tol: f64, value_tol: f64) -> Self {
+        let floor = 4.0 * f64::EPSILON;
+        let param_tol = if param_tol.is_finite() && param_tol > floor { param_tol } else { floor };
+        let value_tol = if value_tol.is_finite() && value_tol > 0.0 { value_tol } else { 0.0 };
+        Self { param_tol, value_tol }
+    }
+}
+
+impl Default for RootOptions {
+    fn default() -> Self {
+        Self::new(1e-12, 0.0)
+    }
+}
+
+/// A zero of p in \[0, 1\].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Root {
+    /// Where.
+    pub t: f64,
+    /// True when p touches zero without changing sign (a double root, or a
+    /// near-zero within the value tolerance).
+    pub tangent: bool,
+}
+
+/// All zeros of p on \[0, 1\].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Roots {
+    /// Isolated zeros, sorted by t, each once.
+    pub roots: Vec<Root>,
+    /// Stretches where p is zero within the value tolerance, sorted.
+    pub zero_intervals: Vec<[f64; 2]>,
+}
+
+/// Work counters, reported as FORMAT.md `stats`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SolveStats {
+    /// Times a function was split in two.
+    pub subdivisions: u64,
+    /// Convex-hull clipping steps.
+    pub clips: u64,
+}
+
+impl SolveStats {
+    /// Adds another solve's counts.
+    pub fn absorb(&mut self, other: SolveStats) {
+        self.subdivisions += other.subdivisions;
+        self.clips += other.clips;
+    }
+}
+
+/// Why a solve stopped without an answer.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SolveError {
+    /// More than [`MAX_PIECES`] pieces: the polynomial is pathological (huge
+    /// degree with many near-zeros). How to fix: lower the degree, or loosen
+    /// the tolerance.
+    #[error("root isolation examined more than {pieces} pieces without finishing")]
+    TooManyPieces {
+        /// The cap that was reached.
+        pieces: usize,
+    },
+    /// A monotone piece did not converge within [`MAX_CONVERGE_STEPS`].
+    #[error("clipping did not converge on [{lo}, {hi}]")]
+    NoConvergence {
+        /// Piece start.
+        lo: f64,
+        /// Piece end.
+        hi: f64,
+    },
+}
+
+struct Piece {
+    c: Coeffs,
+    a: f64,
+    b: f64,
+}
+
+/// Every zero of `p` on \[0, 1\].
+///
+/// Returns isolated zeros (sorted, each once, touchings flagged `tangent`) and
+/// stretches where p is zero within `opts.value_tol`. Cost: a few clipping
+/// steps per zero, each O(n²) for degree n.
+///
+/// ```
+/// use bezclip::bernstein::Bernstein;
+/// use bezclip::clip::{find_roots, RootOptions, SolveStats};
+/// // (t - 1/4)(t - 3/4) in the degree-2 Bernstein basis.
+/// let p = Bernstein::new(&[0.1875, -0.3125, 0.1875]);
+/// let mut stats = SolveStats::default();
+/// let r = find_roots(&p, &RootOptions::new(1e-14, 0.0), &mut stats).unwrap();
+/// assert_eq!(r.roots.len(), 2);
+/// assert!((r.roots[0].t - 0.25).abs() < 1e-12 && (r.roots[1].t - 0.75).abs() < 1e-12);
+/// ```
+pub fn find_roots(p: &Bernstein, opts: &RootOptions, stats: &mut SolveStats) -> Result<Roots, SolveError> {
+    let mut out = Roots::default();
+    let scale = p.max_abs();
+    let n = p.degree();
+    let zero_tol = ROUNDOFF_ULPS * f64::EPSILON * (n as f64 + 1.0) * scale;
+    let vt = opts.value_tol.max(zero_tol);
+    if scale <= vt {
+        out.zero_intervals.push([0.0, 1.0]);
+        return Ok(out);
+    }
+    let mut work = vec![Piece { c: Coeffs::from_slice(p.coeffs()), a: 0.0, b: 1.0 }];
+    let mut examined = 0usize;
+    while let Some(mut piece) = work.pop() {
+        examined += 1;
+        if examined > MAX_PIECES {
+            return Err(SolveError::TooManyPieces { pieces: MAX_PIECES });
+        }
+        let (lo, hi) = coeff_bounds(&piece.c);
+        if lo > vt || hi < -vt {
+            continue;
+        }
+        match shape_of(&piece.c, zero_tol) {
+            Shape::Monotone => {
+                monotone_piece(&piece, opts, vt, stats, &mut out)?;
+                continue;
+            }
+            Shape::Convex(sign) => {
+                convex_piece(piece, sign, opts, vt, zero_tol, stats, &mut out, &mut work)?;
+                continue;
+            }
+            Shape::General => {}
+        }
+        let width = piece.b - piece.a;
+        if width <= opts.param_tol {
+            tiny_piece(&piece, vt, &mut out);
+            continue;
+        }
+        if lo >= -vt && hi <= vt && width >= STRETCH_MIN_WIDTH {
+            out.zero_intervals.push([piece.a, piece.b]);
+            continue;
+        }
+        stats.clips += 1;
+        let Some((l, h)) = hull::clip_to_band(&piece.c, vt) else { continue };
+        if l > 0.0 || h < 1.0 {
+            restrict_in_place(&mut piece.c, l, h);
+            let (a, b) = (piece.a + l * width, piece.a + h * width);
+            piece.a = a;
+            piece.b = b.max(a);
+        }
+        if h - l <= 1.0 - MIN_CLIP_REDUCTION {
+            work.push(piece);
+        } else if piece.b - piece.a <= opts.param_tol {
+            tiny_piece(&piece, vt, &mut out);
+        } else {
+            stats.subdivisions += 1;
+            let (left, right) = split_piece(&piece, 0.5);
+            work.push(right);
+            work.push(left);
+        }
+    }
+    finish(&mut out, p, opts, vt);
+    Ok(out)
+}
+
+enum Shape {
+    Monotone,
+    /// One-signed second differences: +1 convex, -1 concave.
+    Convex(f64),
+    General,
+}
+
+/// Classifies a control polygon; differences within `slack` (roundoff) of
+/// zero count as either sign.
+fn shape_of(c: &[f64], slack: f64) -> Shape {
+    let n = c.len() - 1;
+    if n == 0 {
+        return Shape::Monotone;
+    }
+    let (mut up, mut down) = (true, true);
+    for w in c.windows(2) {
+        up &= w[1] - w[0] >= -slack;
+        down &= w[1] - w[0] <= slack;
+    }
+    if up || down {
+        return Shape::Monotone;
+    }
+    let (mut convex, mut concave) = (true, true);
+    for w in c.windows(3) {
+        let d2 = w[2] - 2.0 * w[1] + w[0];
+        convex &= d2 >= -slack;
+        concave &= d2 <= slack;
+    }
+    if convex {
+        Shape::Convex(1.0)
+    } else if concave {
+        Shape::Convex(-1.0)
+    } else {
+        Shape::General
+    }
+}
+
+fn split_piece(piece: &Piece, s: f64) -> (Piece, Piece) {
+    let (l, r) = Bernstein::new(&piece.c).split_at(s);
+    let m = piece.a + s * (piece.b - piece.a);
+    (
+        Piece { c: Coeffs::from_slice(l.coeffs()), a: piece.a, b: m },
+        Piece { c: Coeffs::from_slice(r.coeffs()), a: m, b: piece.b },
+    )
+}
+
+fn monotone_piece(piece: &Piece, opts: &RootOptions, vt: f64, stats: &mut SolveStats, out: &mut Roots) -> Result<(), SolveError> {
+    let c0 = piece.c[0];
+    let cn = piece.c[piece.c.len() - 1];
+    if c0 == 0.0 && cn == 0.0 {
+        // Constant zero on a sub-piece (the top level already caught a zero polynomial).
+        out.zero_intervals.push([piece.a, piece.b]);
+        return Ok(());
+    }
+    if c0 * cn <= 0.0 {
+        let t = converge_monotone(&piece.c, opts.param_tol / (piece.b - piece.a), stats)
+            .map_err(|_| SolveError::NoConvergence { lo: piece.a, hi: piece.b })?;
+        out.roots.push(Root { t: piece.a + t * (piece.b - piece.a), tangent: false });
+    } else if c0.abs().min(cn.abs()) <= vt {
+        // No crossing, but an end of the piece touches zero within tolerance.
+        let t = if c0.abs() <= cn.abs() { piece.a } else { piece.b };
+        out.roots.push(Root { t, tangent: true });
+    }
+    Ok(())
+}
+
+#[allow(clippy::too_many_arguments)]
+fn convex_piece(
+    piece: Piece,
+    sign: f64,
+    opts: &RootOptions,
+    vt: f64,
+    zero_tol: f64,
+    stats: &mut SolveStats,
+    out: &mut Roots,
+    work: &mut Vec<Piece>,
+) -> Result<(), SolveError> {
+    // p' is monotone with a sign change (p itself is not monotone).
+    let d: Coeffs = piece.c.windows(2).map(|w| w[1] - w[0]).collect();
+    let width = piece.b - piece.a;
+    let s = converge_monotone(&d, opts.param_tol / width, stats).map_err(|_| SolveError::NoConvergence { lo: piece.a, hi: piece.b })?;
+    let m = sign * eval_coeffs(&piece.c, s);
+    if m > vt {
+        return Ok(());
+    }
+    let edge = opts.param_tol / width;
+    if s <= edge || s >= 1.0 - edge {
+        // The critical point sits on an end: the piece is monotone in effect.
+        return monotone_piece(&piece, opts, vt, stats, out);
+    }
+    let t_star = piece.a + s * width;
+    if m >= -zero_tol {
+        out.roots.push(Root { t: t_star, tangent: true });
+        return Ok(());
+    }
+    stats.subdivisions += 1;
+    let (left, right) = split_piece(&piece, s);
+    work.push(right);
+    work.push(left);
+    Ok(())
+}
+
+fn tiny_piece(piece: &Piece, vt: f64, out: &mut Roots) {
+    let c0 = piece.c[0];
+    let cn = piece.c[piece.c.len() - 1];
+    if c0 * cn <= 0.0 {
+        let t = if c0 == cn { 0.5 } else { c0 / (c0 - cn) };
+        out.roots.push(Root { t: piece.a + t.clamp(0.0, 1.0) * (piece.b - piece.a), tangent: false });
+    } else if piece.c.iter().any(|c| c.abs() <= vt) || eval_coeffs(&piece.c, 0.5).abs() <= vt {
+        out.roots.push(Root { t: 0.5 * (piece.a + piece.b), tangent: true });
+    }
+}
+
+/// The zero of a monotone polynomial whose end coefficients differ in sign
+/// (or one is zero), in local \[0, 1\], to within `param_tol`.
+///
+/// Clips against the axis; a clip that removes less than
+/// [`MIN_CLIP_REDUCTION`] is replaced by a bisection step that keeps the
+/// half with the sign change.
+pub fn converge_monotone(c: &[f64], param_tol: f64, stats: &mut SolveStats) -> Result<f64, SolveError> {
+    let mut c = Coeffs::from_slice(c);
+    let (mut a, mut b) = (0.0f64, 1.0f64);
+    let n = c.len() - 1;
+    for _ in 0..MAX_CONVERGE_STEPS {
+        let (c0, cn) = (c[0], c[n]);
+        if c0 == 0.0 {
+            return Ok(a);
+        }
+        if cn == 0.0 {
+            return Ok(b);
+        }
+        let width = b - a;
+        if width <= param_tol || n == 1 {
+            let s = c0 / (c0 - cn);
+            return Ok(a + s.clamp(0.0, 1.0) * width);
+        }
+        stats.clips += 1;
+        let clipped = hull::clip_to_band(&c, 0.0);
+        let (l, h) = match clipped {
+            Some((l, h)) if h - l <= 1.0 - MIN_CLIP_REDUCTION => (l, h),
+            _ => {
+                // Stalled (or lost to roundoff): bisect, keeping the sign change.
+                let mid = eval_coeffs(&c, 0.5);
+                if (mid <= 0.0) == (c0 <= 0.0) && mid != 0.0 {
+                    (0.5, 1.0)
+                } else {
+                    (0.0, 0.5)
+                }
+            }
+        };
+        if h <= l {
+            return Ok(a + l * width);
+        }
+        restrict_in_place(&mut c, l, h);
+        b = a + h * width;
+        a += l * width;
+        // Keep the bracket honest after roundoff in the restriction.
+        if c[0] * c[n] > 0.0 {
+            let s = if c[0].abs() < c[n].abs() { 0.0 } else { 1.0 };
+            return Ok(a + s * (b - a));
+        }
+    }
+    Err(SolveError::NoConvergence { lo: a, hi: b })
+}
+
+/// Sorts, merges zeros found twice, and merges clusters: consecutive zeros
+/// between which |p| stays within the value tolerance cannot be told apart
+/// (a triple root, a touching found from both sides) and are reported once,
+/// as a crossing when p changes sign across the cluster, else as a touching.
+fn finish(out: &mut Roots, p: &Bernstein, opts: &RootOptions, vt: f64) {
+    out.roots.sort_by(|x, y| x.t.total_cmp(&y.t));
+    let merge = 2.0 * opts.param_tol;
+    let mut merged: Vec<Root> = Vec::with_capacity(out.roots.len());
+    for r in out.roots.drain(..) {
+        match merged.last_mut() {
+            Some(last) if r.t - last.t <= merge => {
+                // One zero found twice (from both sides of a split): keep a crossing over a touching.
+                if last.tangent && !r.tangent {
+                    *last = r;
+                }
+            }
+            _ => merged.push(r),
+        }
+    }
+    out.zero_intervals.sort_by(|x, y| x[0].total_cmp(&y[0]));
+    let mut intervals: Vec<[f64; 2]> = Vec::new();
+    for iv in out.zero_intervals.drain(..) {
+        match intervals.last_mut() {
+            Some(last) if iv[0] <= last[1] + merge => last[1] = last[1].max(iv[1]),
+            _ => intervals.push(iv),
+        }
+    }
+    // Zeros inside a zero stretch are part of it.
+    merged.retain(|r| !intervals.iter().any(|iv| r.t >= iv[0] - merge && r.t <= iv[1] + merge));
+    let mut clustered: Vec<Root> = Vec::with_capacity(merged.len());
+    let mut i = 0;
+    while i < merged.len() {
+        let mut j = i;
+        while j + 1 < merged.len() && p.restrict(merged[j].t, merged[j + 1].t).max_abs() <= vt {
+            j += 1;
+        }
+        if j == i {
+            clustered.push(merged[i]);
+        } else {
+            let left = if i == 0 { 0.0 } else { 0.5 * (merged[i - 1].t + merged[i].t) };
+            let right = if j + 1 == merged.len() { 1.0 } else { 0.5 * (merged[j].t + merged[j + 1].t) };
+            let crossing = p.eval(left) * p.eval(right) < 0.0;
+            clustered.push(Root { t: 0.5 * (merged[i].t + merged[j].t), tangent: !crossing });
+        }
+        i = j + 1;
+    }
+    out.roots = clustered;
+    out.zero_intervals = intervals;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn poly_from_roots(roots: &[f64], degree_pad: usize) -> Bernstein {
+        let mut p = Bernstein::new(&[1.0]);
+        for &r in roots {
+            p = p.mul(&Bernstein::new(&[-r, 1.0 - r]));
+        }
+        p.elevate(degree_pad)
+    }
+
+    fn solve(p: &Bernstein, vt: f64) -> (Roots, SolveStats) {
+        let mut st = SolveStats::default();
+        let r = find_roots(p, &RootOptions::new(1e-14, vt), &mut st).unwrap();
+        (r, st)
+    }
+
+    #[test]
+    fn simple_roots_are_found_once() {
+        let want = [0.1, 0.35, 0.36, 0.8, 0.999];
+        let (r, _) = solve(&poly_from_roots(&want, 2), 0.0);
+        assert_eq!(r.roots.len(), want.len(), "{:?}", r.roots);
+        for (got, w) in r.roots.iter().zip(want) {
+            assert!((got.t - w).abs() < 1e-12, "{} vs {}", got.t, w);
+            assert!(!got.tangent);
+        }
+    }
+
+    #[test]
+    fn double_root_is_one_tangent_zero_without_crawling() {
+        let (r, st) = solve(&poly_from_roots(&[0.3, 0.3], 0), 1e-15);
+        assert_eq!(r.roots.len(), 1, "{:?}", r.roots);
+        assert!(r.roots[0].tangent);
+        assert!((r.roots[0].t - 0.3).abs() < 1e-10);
+        assert!(st.clips < 40, "{st:?}");
+    }
+
+    #[test]
+    fn two_roots_1e7_apart_are_two() {
+        let (r, _) = solve(&poly_from_roots(&[0.4, 0.4 + 1e-7, 0.9], 0), 0.0);
+        assert_eq!(r.roots.len(), 3, "{:?}", r.roots);
+        // A simple root next to another is ill-conditioned: |dt| ≈ ε·max|c| / |p'(t)|
+        // with p' ≈ 5e-8 here, so about 1e-9 is all double precision can give.
+        assert!((r.roots[1].t - r.roots[0].t - 1e-7).abs() < 1e-8);
+    }
+
+    #[test]
+    fn zero_polynomial_is_a_stretch() {
+        let (r, _) = solve(&Bernstein::new(&[0.0, 1e-18, -1e-18, 0.0]), 1e-12);
+        assert!(r.roots.is_empty());
+        assert_eq!(r.zero_intervals, vec![[0.0, 1.0]]);
+    }
+
+    #[test]
+    fn one_signed_has_no_roots_and_no_clips() {
+        let (r, st) = solve(&Bernstein::new(&[1.0, 0.5, 2.0, 0.1]), 0.0);
+        assert!(r.roots.is_empty());
+        assert_eq!(st, SolveStats::default());
+    }
+
+    #[test]
+    fn end_point_roots() {
+        let (r, _) = solve(&poly_from_roots(&[0.0, 0.6], 1), 0.0);
+        assert_eq!(r.roots.len(), 2, "{:?}", r.roots);
+        assert_eq!(r.roots[0].t, 0.0);
+        let (r, _) = solve(&poly_from_roots(&[1.0], 3), 0.0);
+        assert_eq!(r.roots.len(), 1);
+        assert_eq!(r.roots[0].t, 1.0);
+    }
+
+    #[test]
+    fn triple_root_terminates() {
+        let (r, _) = solve(&poly_from_roots(&[0.5, 0.5, 0.5], 2), 1e-14);
+        assert_eq!(r.roots.len(), 1, "{:?}", r.roots);
+        assert!((r.roots[0].t - 0.5).abs() < 1e-4);
+    }
+}

@@ -1,0 +1,13 @@
+//! bezclip: exact contact questions between rational Bézier / NURBS geometry
+//! and round things, by Nishita's Bézier clipping.
+//!
+//! Layers, bottom up:
+//! - [`bernstein`]: the Bernstein toolkit (univariate, bivariate, rational);
+//! - [`clip`]: the clipping root solver built on it;
+//! - [`curve`]: rational Bézier and NURBS curves;
+//! - [`shape`]: the round things (spheres, ellipsoids, metaballs, planes, lines);
+//! - [`query`]: every FORMAT.md question, each built from the three above;
+//! - [`document`]: FORMAT.md documents in and out (validation included).
+
+pub mod bernstein;
+pub mod clip;
