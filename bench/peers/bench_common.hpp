@@ -168,7 +168,7 @@ inline Options parse_args(int argc, char** argv, const char* usage) {
   return o;
 }
 
-// Runs `compute(i)` (the timed part: it stores its answer in the caller's
+// After the warm-up, runs `compute(i)` (the timed part: it stores its answer in the caller's
 // storage) for every query, `repeat` times over the whole set; then `emit(i)`
 // (untimed) turns the answer of the last pass into result fields. Each result
 // gets stats.micros = the median over the repeats.
@@ -177,6 +177,12 @@ inline json run_all(const Doc& d, int repeat, const std::string& peer,
                     const std::function<json(size_t)>& emit) {
   size_t nq = d.queries.size();
   std::vector<std::vector<double>> times(nq);
+  // Untimed warm-up passes (at least one, at least 0.3 s): a freshly woken
+  // vCPU and cold caches otherwise make a whole run read slow.
+  auto w0 = std::chrono::steady_clock::now();
+  do {
+    for (size_t i = 0; i < nq; ++i) compute(i);
+  } while (std::chrono::steady_clock::now() - w0 < std::chrono::milliseconds(300));
   for (int r = 0; r < repeat; ++r) {
     for (size_t i = 0; i < nq; ++i) {
       auto t0 = std::chrono::steady_clock::now();

@@ -19,8 +19,9 @@ Checks (see bench/README.md):
   missed = expected crossings not reported, extra = reported points that are
   no crossing, off = a crossing reported but outside the tolerance, dup = a
   crossing reported more than once. A query is wrong when it has a missed,
-  extra or off point, or more than 2 points at a near-tangent spot;
-  duplicates alone do not make it wrong (they are counted apart).
+  extra or off point; duplicates (a crossing reported twice, or more than 2
+  points at one near-tangent spot) do not make it wrong, they are counted
+  apart.
 """
 
 import argparse
@@ -118,11 +119,13 @@ def run_tool(cmd, cwd, timeout=1800):
     return doc, None
 
 
-def tools_for(op, repeat, bezclip_cmd):
+def tools_for(op, repeat, bezclip_cmd, peer_tol=None):
     """(label, command or None, why-not) for each tool that answers `op`."""
     occt = os.path.join(BUILD, "occt_bench")
     sisl = os.path.join(BUILD, "sisl_bench")
     rep = ["--repeat", str(repeat)]
+    if peer_tol:
+        rep += ["--tol", repr(peer_tol)]
     out = []
     bez = bezclip_cmd if os.path.isabs(bezclip_cmd) else os.path.join(REPO, bezclip_cmd)
     out.append(("bezclip", ([bez, "query"], None) if os.path.exists(bez)
@@ -183,18 +186,13 @@ def check_intersect(res, exp, curve, disk):
     # near-tangent spots: 0, 1 or 2 points, each on the circle
     for z in zones:
         pts = [g for g in got if abs(g[0] - z) <= ZONE_PARAM]
-        for i, g in enumerate(pts):
-            if not on_circle(g[1]):
-                out["extra"] += 1
-                bad = True
-        if len(pts) > 2:
+        on = [g for g in pts if on_circle(g[1])]
+        if len(on) < len(pts):
+            out["extra"] += len(pts) - len(on)
             bad = True
-            # the excess: duplicates where they repeat a point, else extra
-            for i in range(2, len(pts)):
-                if any(dist(pts[i][1], q[1]) <= tol for q in pts[:i]):
-                    out["dup"] += 1
-                else:
-                    out["extra"] += 1
+        # more than 2 points on the circle at one tangency: the same root
+        # reported more than once
+        out["dup"] += max(0, len(on) - 2)
     got = [g for g in got if not in_zone(g[0])]
     want = [w for w in want if not in_zone(w[0])]
 
@@ -235,6 +233,19 @@ def check_intersect(res, exp, curve, disk):
     if bad or out["missed"] or out["extra"] or out["off"]:
         out["wrong"] = 1
     return out
+
+
+def merge_timings(docs):
+    """Set docs[0]'s stats.micros to the per-query median over all docs."""
+    per = {}
+    for d in docs:
+        for r in d.get("results", []):
+            m = (r.get("stats") or {}).get("micros")
+            if isinstance(m, (int, float)):
+                per.setdefault(r.get("id"), []).append(m)
+    for r in docs[0].get("results", []):
+        if r.get("id") in per and isinstance(r.get("stats"), dict):
+            r["stats"]["micros"] = statistics.median(per[r["id"]])
 
 
 def pctl(xs, q):
@@ -298,10 +309,15 @@ def main():
     ap.add_argument("--out", help="also write the markdown report to this file")
     ap.add_argument("--dir", default=default_workload_dir(),
                     help="folder of the workload documents (default: %(default)s)")
-    ap.add_argument("--repeat", type=int, default=5,
+    ap.add_argument("--repeat", type=int, default=9,
                     help="passes over each query set for the peers' median timing")
+    ap.add_argument("--runs", type=int, default=3,
+                    help="processes per tool and workload; per-query time = median over them")
     ap.add_argument("--bezclip", default="target/release/bezclip",
                     help="bezclip binary, relative to the repository root")
+    ap.add_argument("--peer-tol", type=float,
+                    help="tolerance handed to the peers (OCCT InterCurveCurve tol, SISL "
+                         "aepsge); default: each document's tolerance")
     ap.add_argument("--details", action="store_true",
                     help="list the wrong answers of each tool by query kind")
     ap.add_argument("--keep", help="folder to save every tool's raw output JSON in")
@@ -332,7 +348,7 @@ def main():
         op = wl["queries"][0]["op"]
         rows = []
         bez_median = None
-        for label, (cmd, why) in tools_for(op, a.repeat, a.bezclip):
+        for label, (cmd, why) in tools_for(op, a.repeat, a.bezclip, a.peer_tol):
             if cmd is None:
                 msg = "%s: %s" % (label, why)
                 if msg not in notes:
@@ -341,6 +357,18 @@ def main():
                 continue
             print("[%s] running %s ..." % (k, label), file=sys.stderr)
             doc, err = run_tool(cmd + [path], cwd=REPO)
+            if doc is not None and a.runs > 1:
+                # a whole process sometimes runs slow on a small shared machine:
+                # take each query's median over several runs (answers: run 1)
+                docs = [doc]
+                for _ in range(a.runs - 1):
+                    d2, err = run_tool(cmd + [path], cwd=REPO)
+                    if d2 is None:
+                        doc = None
+                        break
+                    docs.append(d2)
+                if doc is not None:
+                    merge_timings(docs)
             if doc is None:
                 notes.append("%s on %s: failed (%s)" % (label, k, err))
                 print("[%s] %s failed: %s" % (k, label, err), file=sys.stderr)
@@ -381,12 +409,14 @@ def main():
 
     head = ["# bezclip vs peers", "",
             "Wrong answers out of 1,000 queries per workload; medians and p90 of the "
-            "per-query wall time in µs (peers: median of %d passes)." % a.repeat, ""]
+            "per-query wall time in µs (each query: median over %d runs of each tool; the "
+            "peers also take a median of %d passes inside a run). Peer tolerance: %s."
+            % (a.runs, a.repeat, "%g" % a.peer_tol if a.peer_tol else "the document's"), ""]
     report = head + lines
     if notes:
         report += [""] + ["- " + x for x in notes]
     if details:
-        report += ["", "Wrong answers by query kind:", ""] + details
+        report += ["", "Answers that are wrong or carry duplicates, by query kind:", ""] + details
     text = "\n".join(report) + "\n"
     sys.stdout.write(text)
     if a.out:

@@ -11,3 +11,7 @@
 
 pub mod bernstein;
 pub mod clip;
+pub mod curve;
+pub mod math;
+pub mod query;
+pub mod shape;

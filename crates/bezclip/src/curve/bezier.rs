@@ -1,0 +1,209 @@
+//! Rational Bézier curves in homogeneous form.
+//!
+//! ```text
+//! P(t) = X(t) / W(t),  X_c(t) = Σ w_k P_k,c B_k^n(t),  W(t) = Σ w_k B_k^n(t)
+//! ```
+//!
+//! (equation 1 of the paper). Each coordinate numerator X_c and the weight W
+//! are [`Bernstein`] polynomials, so every query function (a distance, a
+//! sphere test, a tangency condition) is built from them with the toolkit.
+//! When all weights are equal the curve is polynomial: W is stored as a
+//! degree-0 constant, which keeps the query polynomials at their lower
+//! polynomial degrees (2n for |P-Q|² instead of 2n, 2n-1 for P'·(P-Q)
+//! instead of 3n-1).
+
+use crate::bernstein::rational::quotient_rule_numerator;
+use crate::bernstein::Bernstein;
+use crate::math::Vec3;
+
+/// A rational Bézier curve in 2D or 3D (2D curves have a zero z).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RationalBezierCurve {
+    dim: usize,
+    /// Homogeneous coordinate numerators X_c, c < 3 (z is zero in 2D).
+    x: [Bernstein; 3],
+    /// Weight polynomial W (> 0 on \[0, 1\]); degree 0 for a polynomial curve.
+    w: Bernstein,
+    /// Hodograph numerators X_c'W - X_cW' (P' = these / W²).
+    hodograph: [Bernstein; 3],
+}
+
+impl RationalBezierCurve {
+    /// The curve through control points `control_points` (each of `dim` = 2 or
+    /// 3 coordinates) with positive `weights` (all 1 when `None`).
+    ///
+    /// Inputs are trusted (validated at the document edge): finite numbers,
+    /// weights > 0, at least one point.
+    pub fn new(control_points: &[Vec3], weights: Option<&[f64]>, dim: usize) -> Self {
+        let n1 = control_points.len();
+        let uniform = match weights {
+            None => Some(1.0),
+            Some(w) if w.iter().all(|&x| x == w[0]) => Some(w[0]),
+            Some(_) => None,
+        };
+        let coord = |c: usize| -> Bernstein {
+            let v: Vec<f64> = (0..n1)
+                .map(|k| match uniform {
+                    Some(_) => control_points[k][c],
+                    None => weights.unwrap()[k] * control_points[k][c],
+                })
+                .collect();
+            Bernstein::new(&v)
+        };
+        let x = [coord(0), coord(1), coord(2)];
+        let w = match uniform {
+            Some(_) => Bernstein::new(&[1.0]),
+            None => Bernstein::new(weights.unwrap()),
+        };
+        Self::from_homogeneous(x, w, dim)
+    }
+
+    /// From homogeneous numerators and weight polynomial (same degree, or W of
+    /// degree 0).
+    pub fn from_homogeneous(x: [Bernstein; 3], w: Bernstein, dim: usize) -> Self {
+        let hodograph = [
+            quotient_rule_numerator(&x[0], &w),
+            quotient_rule_numerator(&x[1], &w),
+            quotient_rule_numerator(&x[2], &w),
+        ];
+        Self { dim, x, w, hodograph }
+    }
+
+    /// 2 or 3.
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
+    /// Degree n.
+    pub fn degree(&self) -> usize {
+        self.x[0].degree()
+    }
+
+    /// True when W is constant (a polynomial curve).
+    pub fn is_polynomial(&self) -> bool {
+        self.w.degree() == 0
+    }
+
+    /// Homogeneous numerators X_c.
+    pub fn numerators(&self) -> &[Bernstein; 3] {
+        &self.x
+    }
+
+    /// The weight polynomial W.
+    pub fn weight(&self) -> &Bernstein {
+        &self.w
+    }
+
+    /// Hodograph numerators X_c'W - X_cW' (P'(t) = these / W(t)²).
+    pub fn hodograph_numerators(&self) -> &[Bernstein; 3] {
+        &self.hodograph
+    }
+
+    /// The control points P_k (homogeneous numerators divided by weights).
+    pub fn control_points(&self) -> Vec<Vec3> {
+        let n1 = self.degree() + 1;
+        (0..n1)
+            .map(|k| {
+                let w = self.weight_at(k);
+                [self.x[0].coeffs()[k] / w, self.x[1].coeffs()[k] / w, self.x[2].coeffs()[k] / w]
+            })
+            .collect()
+    }
+
+    /// The weights w_k.
+    pub fn weights(&self) -> Vec<f64> {
+        (0..=self.degree()).map(|k| self.weight_at(k)).collect()
+    }
+
+    fn weight_at(&self, k: usize) -> f64 {
+        if self.is_polynomial() {
+            self.w.coeffs()[0]
+        } else {
+            self.w.coeffs()[k]
+        }
+    }
+
+    /// P(t).
+    pub fn eval(&self, t: f64) -> Vec3 {
+        let w = self.w.eval(t);
+        [self.x[0].eval(t) / w, self.x[1].eval(t) / w, self.x[2].eval(t) / w]
+    }
+
+    /// P'(t).
+    pub fn derivative(&self, t: f64) -> Vec3 {
+        let w = self.w.eval(t);
+        let w2 = w * w;
+        [self.hodograph[0].eval(t) / w2, self.hodograph[1].eval(t) / w2, self.hodograph[2].eval(t) / w2]
+    }
+
+    /// P''(t) by central differences of P' (for Newton polishing and
+    /// classification only; not used where exactness matters).
+    pub fn second_derivative(&self, t: f64) -> Vec3 {
+        let h = 1e-5;
+        let a = self.derivative(t + h);
+        let b = self.derivative(t - h);
+        [(a[0] - b[0]) / (2.0 * h), (a[1] - b[1]) / (2.0 * h), (a[2] - b[2]) / (2.0 * h)]
+    }
+
+    /// The piece on \[a, b\] as a curve on \[0, 1\].
+    pub fn restrict(&self, a: f64, b: f64) -> RationalBezierCurve {
+        let w = if self.is_polynomial() { self.w.clone() } else { self.w.restrict(a, b) };
+        Self::from_homogeneous([self.x[0].restrict(a, b), self.x[1].restrict(a, b), self.x[2].restrict(a, b)], w, self.dim)
+    }
+
+    /// Axis-aligned box of the control points (it contains the curve).
+    pub fn control_box(&self) -> (Vec3, Vec3) {
+        crate::math::bounding_box(&self.control_points())
+    }
+
+    /// An upper bound of |P'(t)| on \[0, 1\] from the coefficients:
+    /// max|hodograph coefficients| / min(W)².
+    pub fn speed_bound(&self) -> f64 {
+        let (wmin, _) = self.w.bounds();
+        let h = self.hodograph.iter().map(|p| p.max_abs() * p.max_abs()).sum::<f64>().sqrt();
+        h / (wmin * wmin)
+    }
+
+    /// Parameter tolerance matching a geometric tolerance: `tol / speed bound`.
+    pub fn param_tolerance(&self, tol: f64) -> f64 {
+        let s = self.speed_bound();
+        if s > 0.0 {
+            (tol / s).min(1e-3)
+        } else {
+            1e-3
+        }
+    }
+
+    /// Y_c = X_c - q_c W: the numerators of P(t) - q.
+    pub fn offset_numerators(&self, q: &Vec3) -> [Bernstein; 3] {
+        [self.x[0].add_scaled(&self.w, -q[0]), self.x[1].add_scaled(&self.w, -q[1]), self.x[2].add_scaled(&self.w, -q[2])]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quarter_circle_is_exact() {
+        let s = std::f64::consts::FRAC_1_SQRT_2;
+        let c = RationalBezierCurve::new(&[[1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]], Some(&[1.0, s, 1.0]), 2);
+        for i in 0..=20 {
+            let p = c.eval(i as f64 / 20.0);
+            assert!((p[0].hypot(p[1]) - 1.0).abs() < 1e-15);
+            let d = c.derivative(i as f64 / 20.0);
+            assert!((p[0] * d[0] + p[1] * d[1]).abs() < 1e-14);
+        }
+        let r = c.restrict(0.25, 0.5);
+        assert!((crate::math::dist(&r.eval(0.5), &c.eval(0.375))) < 1e-15);
+        assert_eq!(c.weights()[1], s);
+    }
+
+    #[test]
+    fn polynomial_curve_keeps_a_constant_weight() {
+        let c = RationalBezierCurve::new(&[[0.0, 0.0, 0.0], [1.0, 2.0, 0.0], [2.0, 0.0, 0.0]], Some(&[2.0, 2.0, 2.0]), 2);
+        assert!(c.is_polynomial());
+        assert_eq!(c.hodograph_numerators()[0].degree(), 1);
+        assert_eq!(c.eval(0.5), [1.0, 1.0, 0.0]);
+    }
+}

@@ -1,0 +1,67 @@
+//! Small vector helpers on `[f64; 3]` (2D points carry z = 0).
+
+/// A point or vector; 2D ones have z = 0.
+pub type Vec3 = [f64; 3];
+
+/// a - b.
+pub fn sub(a: &Vec3, b: &Vec3) -> Vec3 {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+/// a + s·b.
+pub fn add_scaled(a: &Vec3, b: &Vec3, s: f64) -> Vec3 {
+    [a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2]]
+}
+
+/// a · b.
+pub fn dot(a: &Vec3, b: &Vec3) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// a × b.
+pub fn cross(a: &Vec3, b: &Vec3) -> Vec3 {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+
+/// |a|.
+pub fn norm(a: &Vec3) -> f64 {
+    dot(a, a).sqrt()
+}
+
+/// |a - b|.
+pub fn dist(a: &Vec3, b: &Vec3) -> f64 {
+    norm(&sub(a, b))
+}
+
+/// s·a.
+pub fn scale(a: &Vec3, s: f64) -> Vec3 {
+    [a[0] * s, a[1] * s, a[2] * s]
+}
+
+/// a / |a| (a must be non-zero).
+pub fn normalize(a: &Vec3) -> Vec3 {
+    scale(a, 1.0 / norm(a))
+}
+
+/// The axis-aligned box (min corner, max corner) of a non-empty point list.
+pub fn bounding_box(points: &[Vec3]) -> (Vec3, Vec3) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in points {
+        for c in 0..3 {
+            lo[c] = lo[c].min(p[c]);
+            hi[c] = hi[c].max(p[c]);
+        }
+    }
+    (lo, hi)
+}
+
+/// Distance from q to the box \[lo, hi\] (0 inside).
+pub fn box_distance(lo: &Vec3, hi: &Vec3, q: &Vec3) -> f64 {
+    let mut s = 0.0;
+    for c in 0..3 {
+        let d = (lo[c] - q[c]).max(q[c] - hi[c]).max(0.0);
+        s += d * d;
+    }
+    s.sqrt()
+}

@@ -1,0 +1,1 @@
+//! `distance_curve_line`.

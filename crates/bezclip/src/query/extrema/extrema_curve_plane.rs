@@ -1,0 +1,1 @@
+//! `extrema_curve_plane`.

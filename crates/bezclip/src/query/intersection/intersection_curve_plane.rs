@@ -1,0 +1,1 @@
+//! `intersection_curve_plane`.

@@ -1,0 +1,157 @@
+//! Every FORMAT.md question, one file per operand pair.
+//!
+//! Scheme: `query/<kind>/<kind>_<a>_<b>.rs` holds the kernel for shape `a`
+//! (a curve or surface) against shape `b`; each kernel builds its Bernstein
+//! function(s) with [`crate::bernstein`] and solves them with
+//! [`crate::clip`]. [`dispatch`] routes a FORMAT.md query to its kernel and
+//! answers [`QueryError::Unsupported`] for pairs without one.
+//!
+//! Kinds: [`distance`], [`intersection`], [`extrema`], [`touches`].
+//! Adding a pair: the kernel file, its `mod` line, a branch in [`dispatch`],
+//! tests against an independent reference, a bench row.
+
+pub mod dispatch;
+pub mod distance;
+pub mod extrema;
+pub mod intersection;
+pub mod touches;
+
+use crate::clip::{SolveError, SolveStats};
+use crate::math::Vec3;
+
+/// Options shared by all queries.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QueryOptions {
+    /// Absolute geometric tolerance in model units (> 0): every reported
+    /// distance, time and point is within it of the true value.
+    pub tolerance: f64,
+}
+
+impl QueryOptions {
+    /// Options with this tolerance.
+    pub fn with_tolerance(tolerance: f64) -> Self {
+        Self { tolerance }
+    }
+}
+
+impl Default for QueryOptions {
+    fn default() -> Self {
+        Self { tolerance: 1e-9 }
+    }
+}
+
+/// What kind of stationary point an extremum is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ExtremumKind {
+    /// A local minimum of the distance.
+    Min,
+    /// A local maximum.
+    Max,
+    /// Neither (a degenerate stationary point, or a saddle on a surface).
+    Saddle,
+}
+
+impl ExtremumKind {
+    /// The FORMAT.md name.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            ExtremumKind::Min => "min",
+            ExtremumKind::Max => "max",
+            ExtremumKind::Saddle => "saddle",
+        }
+    }
+}
+
+/// A place on a shape (FORMAT.md PLACE).
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Place {
+    /// Curve parameter \[t\] or surface parameters \[u, v\]; empty for shapes
+    /// without one (points, spheres).
+    pub param: Vec<f64>,
+    /// The point.
+    pub point: Vec3,
+    /// Where it is a touching rather than a crossing (intersections only).
+    pub tangent: Option<bool>,
+    /// Extremum kind (extrema only).
+    pub kind: Option<ExtremumKind>,
+    /// The parameter on `b` where `b` is itself a curve or surface.
+    pub param_b: Option<Vec<f64>>,
+    /// A whole stretch of equal distance \[t0, t1\] (extrema only).
+    pub param_interval: Option<[f64; 2]>,
+}
+
+impl Place {
+    /// A point with no parameter.
+    pub fn at(point: Vec3) -> Self {
+        Self { point, ..Default::default() }
+    }
+
+    /// A point at curve parameter t.
+    pub fn on_curve(t: f64, point: Vec3) -> Self {
+        Self { param: vec![t], point, ..Default::default() }
+    }
+}
+
+/// Answer of `distance`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DistanceResult {
+    /// Minimum Euclidean distance, solids as solids (0 when they meet).
+    pub distance: f64,
+    /// True when the shapes share a point.
+    pub intersects: bool,
+    /// The closest places on a and b (when distance > 0).
+    pub closest: Option<(Place, Place)>,
+    /// min over a of |x - center| - radius, where b is a sphere.
+    pub signed_distance: Option<f64>,
+}
+
+/// Answer of `intersect`.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct IntersectResult {
+    /// True when the shapes share a point.
+    pub intersects: bool,
+    /// Crossing and touching points, sorted by parameter.
+    pub points: Vec<Place>,
+    /// Parameter intervals of a lying inside a solid b.
+    pub inside: Vec<[f64; 2]>,
+}
+
+/// Answer of `extrema`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExtremaResult {
+    /// Every stationary point (stretches once), sorted by parameter.
+    pub extrema: Vec<Place>,
+    /// The global minimum (end points included).
+    pub min: Place,
+    /// The global maximum (end points included).
+    pub max: Place,
+}
+
+/// Answer of `touches`: false is a proof of no contact.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TouchesResult {
+    /// May the shapes meet at all.
+    pub maybe: bool,
+}
+
+/// Why a query gave no answer.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum QueryError {
+    /// No kernel for this pair. How to fix: see FORMAT.md for the pairs each
+    /// operation takes.
+    #[error("operation {op} is not supported between {a} and {b}")]
+    Unsupported {
+        /// The operation.
+        op: String,
+        /// Type of a.
+        a: String,
+        /// Type of b.
+        b: String,
+    },
+    /// The solver hit one of its iteration caps.
+    #[error(transparent)]
+    Solve(#[from] SolveError),
+}
+
+/// Work counters of one query.
+pub type QueryStats = SolveStats;
