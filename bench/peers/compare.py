@@ -311,7 +311,7 @@ def main():
                     help="folder of the workload documents (default: %(default)s)")
     ap.add_argument("--repeat", type=int, default=9,
                     help="passes over each query set for the peers' median timing")
-    ap.add_argument("--runs", type=int, default=3,
+    ap.add_argument("--runs", type=int, default=5,
                     help="processes per tool and workload; per-query time = median over them")
     ap.add_argument("--bezclip", default="target/release/bezclip",
                     help="bezclip binary, relative to the repository root")
@@ -348,31 +348,37 @@ def main():
         op = wl["queries"][0]["op"]
         rows = []
         bez_median = None
+        tools = []
         for label, (cmd, why) in tools_for(op, a.repeat, a.bezclip, a.peer_tol):
             if cmd is None:
                 msg = "%s: %s" % (label, why)
                 if msg not in notes:
                     notes.append(msg)
                 print("[%s] %s" % (k, msg), file=sys.stderr)
+            else:
+                tools.append((label, cmd))
+        # Round-robin over the tools, a.runs times: a small shared machine has
+        # slow spells of a second or so, and spacing out each tool's runs lets
+        # the per-query median over runs drop them. Answers come from run 1.
+        runs = {label: [] for label, _ in tools}
+        failed = {}
+        for r in range(max(1, a.runs)):
+            for label, cmd in tools:
+                if label in failed:
+                    continue
+                print("[%s] run %d: %s ..." % (k, r + 1, label), file=sys.stderr)
+                doc, err = run_tool(cmd + [path], cwd=REPO)
+                if doc is None:
+                    failed[label] = err
+                else:
+                    runs[label].append(doc)
+        for label, _ in tools:
+            if label in failed:
+                notes.append("%s on %s: failed (%s)" % (label, k, failed[label]))
+                print("[%s] %s failed: %s" % (k, label, failed[label]), file=sys.stderr)
                 continue
-            print("[%s] running %s ..." % (k, label), file=sys.stderr)
-            doc, err = run_tool(cmd + [path], cwd=REPO)
-            if doc is not None and a.runs > 1:
-                # a whole process sometimes runs slow on a small shared machine:
-                # take each query's median over several runs (answers: run 1)
-                docs = [doc]
-                for _ in range(a.runs - 1):
-                    d2, err = run_tool(cmd + [path], cwd=REPO)
-                    if d2 is None:
-                        doc = None
-                        break
-                    docs.append(d2)
-                if doc is not None:
-                    merge_timings(docs)
-            if doc is None:
-                notes.append("%s on %s: failed (%s)" % (label, k, err))
-                print("[%s] %s failed: %s" % (k, label, err), file=sys.stderr)
-                continue
+            merge_timings(runs[label])
+            doc = runs[label][0]
             if a.keep:
                 safe = "".join(ch if ch.isalnum() else "_" for ch in label)
                 with open(os.path.join(a.keep, "%s_%s.json" % (k, safe)), "w") as f:
@@ -408,7 +414,7 @@ def main():
                 ratio))
 
     head = ["# bezclip vs peers", "",
-            "Wrong answers out of 1,000 queries per workload; medians and p90 of the "
+            "Wrong answers out of each workload's queries (1,000 each); medians and p90 of the "
             "per-query wall time in µs (each query: median over %d runs of each tool; the "
             "peers also take a median of %d passes inside a run). Peer tolerance: %s."
             % (a.runs, a.repeat, "%g" % a.peer_tol if a.peer_tol else "the document's"), ""]

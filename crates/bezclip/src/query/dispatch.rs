@@ -63,40 +63,56 @@ pub enum Answer {
 /// True when a kernel exists for `op` on (a, b); the document checker uses
 /// it to refuse unsupported pairs before anything is computed.
 pub fn supports(op: Op, a: &Shape, b: &Shape) -> bool {
-    let probe = QueryOptions::default();
-    matches!(route(op, a, b, &probe, &mut QueryStats::default(), true), Ok(Some(_)) | Err(QueryError::Solve(_)))
-        || matches!(route(op, a, b, &probe, &mut QueryStats::default(), true), Ok(None))
+    matches!(route(op, a, b, &QueryOptions::default(), &mut QueryStats::default(), true), Ok(None))
 }
 
 /// Runs `op` on (a, b).
+///
+/// # Errors
+/// [`QueryError::Unsupported`] for a pair without a kernel, and the solver's
+/// errors.
 pub fn run(op: Op, a: &Shape, b: &Shape, opts: &QueryOptions, stats: &mut QueryStats) -> Result<Answer, QueryError> {
-    match route(op, a, b, opts, stats, false)? {
-        Some(ans) => Ok(ans),
-        None => unreachable!("route returns an answer when not probing"),
-    }
+    route(op, a, b, opts, stats, false).map(|ans| ans.expect("route answers when not probing"))
 }
 
 /// With `probe`, answers Ok(None) for a supported pair without computing.
 fn route(op: Op, a: &Shape, b: &Shape, opts: &QueryOptions, stats: &mut QueryStats, probe: bool) -> Result<Option<Answer>, QueryError> {
+    use super::distance::*;
+    use super::extrema::*;
+    use super::intersection::*;
+    use super::touches::*;
     use Shape as S;
     macro_rules! go {
-        ($e:expr) => {
+        ($variant:ident, $e:expr) => {{
             if probe {
                 return Ok(None);
-            } else {
-                return Ok(Some($e?));
             }
-        };
+            return Ok(Some(Answer::$variant($e?)));
+        }};
     }
-    let _ = (opts, &stats);
+    macro_rules! quick {
+        ($e:expr) => {{
+            if probe {
+                return Ok(None);
+            }
+            return Ok(Some(Answer::Touches($e)));
+        }};
+    }
     match (op, a, b) {
+        (Op::Distance, S::Curve(c), S::Point(p)) => go!(Distance, distance_curve_point::distance_curve_point(c, &p.at, opts, stats)),
+        (Op::Extrema, S::Curve(c), S::Point(p)) => go!(Extrema, extrema_curve_point::extrema_curve_point(c, &p.at, opts, stats)),
+        (Op::Touches, S::Curve(c), S::Sphere(s)) => quick!(touches_curve_sphere::touches_curve_sphere(c, s, opts)),
+        (Op::Intersect, S::Curve(c), S::Sphere(s)) => go!(Intersect, intersection_curve_sphere::intersection_curve_sphere(c, s, opts, stats)),
+        (Op::Distance, S::Curve(c), S::Sphere(s)) => go!(Distance, distance_curve_sphere::distance_curve_sphere(c, s, opts, stats)),
+        (Op::Extrema, S::Curve(c), S::Plane(p)) => go!(Extrema, extrema_curve_plane::extrema_curve_plane(c, p, opts, stats)),
+        (Op::Intersect, S::Curve(c), S::Plane(p)) => go!(Intersect, intersection_curve_plane::intersection_curve_plane(c, p, opts, stats)),
+        (Op::Distance, S::Curve(c), S::Plane(p)) => go!(Distance, distance_curve_plane::distance_curve_plane(c, p, opts, stats)),
+        (Op::Extrema, S::Curve(c), S::Line(l)) => go!(Extrema, extrema_curve_line::extrema_curve_line(c, l, opts, stats)),
+        (Op::Intersect, S::Curve(c), S::Line(l)) => go!(Intersect, intersection_curve_line::intersection_curve_line(c, l, opts, stats)),
+        (Op::Distance, S::Curve(c), S::Line(l)) => go!(Distance, distance_curve_line::distance_curve_line(c, l, opts, stats)),
+        (Op::Intersect, S::Curve(c), S::Segment(l)) => go!(Intersect, intersection_curve_line::intersection_curve_segment(c, l, opts, stats)),
+        (Op::Distance, S::Curve(c), S::Segment(l)) => go!(Distance, distance_curve_line::distance_curve_segment(c, l, opts, stats)),
         _ => {}
-    }
-    #[allow(unreachable_code)]
-    {
-        if false {
-            go!(Err::<Answer, QueryError>(QueryError::Unsupported { op: String::new(), a: String::new(), b: String::new() }));
-        }
     }
     Err(QueryError::Unsupported { op: op.as_str().into(), a: a.type_name().into(), b: b.type_name().into() })
 }

@@ -10,6 +10,8 @@
 //! Adding a pair: the kernel file, its `mod` line, a branch in [`dispatch`],
 //! tests against an independent reference, a bench row.
 
+pub mod curve_roots;
+pub mod linear;
 pub mod dispatch;
 pub mod distance;
 pub mod extrema;

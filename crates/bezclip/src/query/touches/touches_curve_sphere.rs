@@ -1,1 +1,34 @@
-//! `touches_curve_sphere`.
+//! The quick test: may a curve meet a ball at all (equations 8 and 9).
+//!
+//! e(t, R) = |P(t) - c|² - R² = N_e(t) / W(t)² with
+//! N_e = Σ_c Y_c² - R² W², a Bernstein polynomial of degree 2n. If every
+//! coefficient of N_e is positive, e > 0 on \[0, 1\]: the curve stays outside
+//! the ball. The test is combined with the control-box test (false when the
+//! box of the control points misses the ball), so it is never less sharp.
+
+use crate::bernstein::{dot, Bernstein};
+use crate::curve::{Curve, RationalBezierCurve};
+use crate::math;
+use crate::query::{QueryOptions, TouchesResult};
+use crate::shape::Sphere;
+
+/// N_e = Σ_c (X_c - c_c W)² - R² W²: the numerator of e(t, R) (equation 9).
+pub fn sphere_test_numerator(piece: &RationalBezierCurve, sphere: &Sphere) -> Bernstein {
+    let y = piece.offset_numerators(&sphere.center);
+    let d = piece.dim();
+    dot(&y[..d], &y[..d]).sub(&piece.weight().square().scale(sphere.radius * sphere.radius))
+}
+
+/// `touches`: false proves that no point of the curve is in the ball
+/// (grown by the tolerance).
+pub fn touches_curve_sphere(curve: &Curve, sphere: &Sphere, opts: &QueryOptions) -> TouchesResult {
+    let grown = Sphere { center: sphere.center, radius: sphere.radius + opts.tolerance };
+    let maybe = curve.pieces.iter().any(|p| {
+        let (lo, hi) = p.bezier.control_box();
+        if math::box_distance(&lo, &hi, &grown.center) > grown.radius {
+            return false;
+        }
+        sphere_test_numerator(&p.bezier, &grown).bounds().0 <= 0.0
+    });
+    TouchesResult { maybe }
+}
