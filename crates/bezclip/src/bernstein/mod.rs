@@ -24,8 +24,8 @@ pub mod rational;
 
 use smallvec::SmallVec;
 
-/// Coefficient storage: inline up to degree 31, on the heap beyond.
-pub type Coeffs = SmallVec<[f64; 32]>;
+/// Coefficient storage: inline up to degree 15, on the heap beyond.
+pub type Coeffs = SmallVec<[f64; 16]>;
 
 /// Binomial coefficients C(n, k) for n < [`BINOMIAL_TABLE_SIZE`], exact in f64.
 const BINOMIAL_TABLE_SIZE: usize = 64;
@@ -298,12 +298,19 @@ pub fn eval_coeffs(c: &[f64], t: f64) -> f64 {
     }
     let mut b: Coeffs = Coeffs::from_slice(c);
     let s = 1.0 - t;
-    for r in 1..=n {
-        for k in 0..=n - r {
-            b[k] = s * b[k] + t * b[k + 1];
-        }
+    for m in (1..n + 1).rev() {
+        de_casteljau_step(&mut b[..m + 1], s, t);
     }
     b[0]
+}
+
+/// One de Casteljau level: row[k] = s·row[k] + t·row[k+1] for k < len - 1.
+#[inline]
+fn de_casteljau_step(row: &mut [f64], s: f64, t: f64) {
+    for k in 0..row.len() - 1 {
+        let next = row[k + 1];
+        row[k] = s * row[k] + t * next;
+    }
 }
 
 /// (min, max) of a coefficient slice.
@@ -317,25 +324,24 @@ pub fn restrict_in_place(c: &mut [f64], a: f64, b: f64) {
     if n == 0 {
         return;
     }
-    // Keep [0, b]: the left half of a split at b.
+    // Keep [0, b] (the left part of a split at b), computed from the right end
+    // so that it fits in place: after level r, c[r-1] holds left coefficient r-1.
     if b < 1.0 {
         let s = 1.0 - b;
-        // In-place left part: after pass r, c[n-r..] hold... use the standard
-        // trick of computing from the right end.
-        for r in 1..=n {
-            for k in (r..=n).rev() {
-                c[k] = s * c[k - 1] + b * c[k];
+        for r in 1..n + 1 {
+            let row = &mut c[r - 1..];
+            for k in (1..row.len()).rev() {
+                let prev = row[k - 1];
+                row[k] = s * prev + b * row[k];
             }
         }
     }
-    // Now c is p on [0, b]; keep [a/b, 1] of it: the right half of a split.
+    // Now c is p on [0, b]; keep [a/b, 1] of it (the right part of a split).
     if a > 0.0 {
         let t = a / b;
         let s = 1.0 - t;
-        for r in 1..=n {
-            for k in 0..=n - r {
-                c[k] = s * c[k] + t * c[k + 1];
-            }
+        for m in (1..n + 1).rev() {
+            de_casteljau_step(&mut c[..m + 1], s, t);
         }
     }
 }

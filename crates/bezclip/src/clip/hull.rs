@@ -11,29 +11,28 @@
 
 use smallvec::SmallVec;
 
-type Chain = SmallVec<[usize; 32]>;
+type Chain = SmallVec<[u32; 16]>;
 
-fn cross(c: &[f64], n: f64, o: usize, a: usize, b: usize) -> f64 {
-    let (ox, oy) = (o as f64 / n, c[o]);
-    let (ax, ay) = (a as f64 / n, c[a]);
-    let (bx, by) = (b as f64 / n, c[b]);
-    (ax - ox) * (by - oy) - (ay - oy) * (bx - ox)
+/// The turn of (o, a, b) with abscissae in index units (the common factor
+/// 1/n² does not change the sign).
+#[inline]
+fn cross(c: &[f64], o: usize, a: usize, b: usize) -> f64 {
+    (a as f64 - o as f64) * (c[b] - c[o]) - (c[a] - c[o]) * (b as f64 - o as f64)
 }
 
 /// Lower (`lower = true`) or upper chain of the points (k/n, c_k), left to right.
 fn chain(c: &[f64], lower: bool) -> Chain {
-    let n = (c.len() - 1) as f64;
     let mut h: Chain = SmallVec::new();
     for k in 0..c.len() {
         while h.len() >= 2 {
-            let z = cross(c, n, h[h.len() - 2], h[h.len() - 1], k);
+            let z = cross(c, h[h.len() - 2] as usize, h[h.len() - 1] as usize, k);
             if (lower && z <= 0.0) || (!lower && z >= 0.0) {
                 h.pop();
             } else {
                 break;
             }
         }
-        h.push(k);
+        h.push(k as u32);
     }
     h
 }
@@ -44,11 +43,11 @@ fn chain(c: &[f64], lower: bool) -> Chain {
 fn sublevel(c: &[f64], h: &Chain, level: f64, lower: bool) -> Option<(f64, f64)> {
     let n = (c.len() - 1) as f64;
     let ok = |y: f64| if lower { y <= level } else { y >= level };
-    let first = h.iter().position(|&k| ok(c[k]))?;
-    let last = h.iter().rposition(|&k| ok(c[k]))?;
+    let first = h.iter().position(|&k| ok(c[k as usize]))?;
+    let last = h.iter().rposition(|&k| ok(c[k as usize]))?;
     let cross_at = |i: usize, j: usize| {
-        let (xi, yi) = (h[i] as f64 / n, c[h[i]]);
-        let (xj, yj) = (h[j] as f64 / n, c[h[j]]);
+        let (xi, yi) = (h[i] as f64 / n, c[h[i] as usize]);
+        let (xj, yj) = (h[j] as f64 / n, c[h[j] as usize]);
         let s = (yi - level) / (yi - yj);
         xi + s.clamp(0.0, 1.0) * (xj - xi)
     };

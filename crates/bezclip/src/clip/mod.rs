@@ -68,6 +68,9 @@ pub struct RootOptions {
     pub param_tol: f64,
     /// Value tolerance: |p(t)| <= value_tol counts as zero (a touching).
     pub value_tol: f64,
+    /// Only zeros where p rises through zero (from - to +): the minima of a
+    /// function whose derivative is p. Touchings are then skipped too.
+    pub rising_only: bool,
 }
 
 impl RootOptions {
@@ -77,7 +80,13 @@ impl RootOptions {
         let floor = 4.0 * f64::EPSILON;
         let param_tol = if param_tol.is_finite() && param_tol > floor { param_tol } else { floor };
         let value_tol = if value_tol.is_finite() && value_tol > 0.0 { value_tol } else { 0.0 };
-        Self { param_tol, value_tol }
+        Self { param_tol, value_tol, rising_only: false }
+    }
+
+    /// The same options, keeping only rising zeros (see [`RootOptions::rising_only`]).
+    pub fn rising(mut self) -> Self {
+        self.rising_only = true;
+        self
     }
 }
 
@@ -200,7 +209,7 @@ pub fn find_roots(p: &Bernstein, opts: &RootOptions, stats: &mut SolveStats) -> 
         }
         let width = piece.b - piece.a;
         if width <= opts.param_tol {
-            tiny_piece(&piece, vt, &mut out);
+            tiny_piece(&piece, vt, opts.rising_only, &mut out);
             continue;
         }
         if lo >= -vt && hi <= vt && width >= STRETCH_MIN_WIDTH {
@@ -218,7 +227,7 @@ pub fn find_roots(p: &Bernstein, opts: &RootOptions, stats: &mut SolveStats) -> 
         if h - l <= 1.0 - MIN_CLIP_REDUCTION {
             work.push(piece);
         } else if piece.b - piece.a <= opts.param_tol {
-            tiny_piece(&piece, vt, &mut out);
+            tiny_piece(&piece, vt, opts.rising_only, &mut out);
         } else {
             stats.subdivisions += 1;
             let (left, right) = split_piece(&piece, 0.5);
@@ -284,6 +293,9 @@ fn monotone_piece(piece: &Piece, opts: &RootOptions, vt: f64, stats: &mut SolveS
         out.zero_intervals.push([piece.a, piece.b]);
         return Ok(());
     }
+    if opts.rising_only && (c0 > 0.0 || cn < 0.0) {
+        return Ok(());
+    }
     if c0 * cn <= 0.0 {
         let t = converge_monotone(&piece.c, opts.param_tol / (piece.b - piece.a), stats)
             .map_err(|_| SolveError::NoConvergence { lo: piece.a, hi: piece.b })?;
@@ -322,6 +334,9 @@ fn convex_piece(
     }
     let t_star = piece.a + s * width;
     if m >= -zero_tol {
+        if opts.rising_only {
+            return Ok(());
+        }
         out.roots.push(Root { t: t_star, tangent: true });
         return Ok(());
     }
@@ -332,9 +347,12 @@ fn convex_piece(
     Ok(())
 }
 
-fn tiny_piece(piece: &Piece, vt: f64, out: &mut Roots) {
+fn tiny_piece(piece: &Piece, vt: f64, rising_only: bool, out: &mut Roots) {
     let c0 = piece.c[0];
     let cn = piece.c[piece.c.len() - 1];
+    if rising_only && !(c0 <= 0.0 && cn >= 0.0) {
+        return;
+    }
     if c0 * cn <= 0.0 {
         let t = if c0 == cn { 0.5 } else { c0 / (c0 - cn) };
         out.roots.push(Root { t: piece.a + t.clamp(0.0, 1.0) * (piece.b - piece.a), tangent: false });
@@ -428,7 +446,10 @@ fn finish(out: &mut Roots, p: &Bernstein, opts: &RootOptions, vt: f64) {
     let mut i = 0;
     while i < merged.len() {
         let mut j = i;
-        while j + 1 < merged.len() && p.restrict(merged[j].t, merged[j + 1].t).max_abs() <= vt {
+        while j + 1 < merged.len()
+            && p.eval(0.5 * (merged[j].t + merged[j + 1].t)).abs() <= vt
+            && p.restrict(merged[j].t, merged[j + 1].t).max_abs() <= vt
+        {
             j += 1;
         }
         if j == i {

@@ -40,13 +40,16 @@ pub struct CurveStretch {
     pub s0: f64,
 }
 
-/// All zeros of the per-piece function `build(piece) -> (numerator, value_tol)`.
+/// All zeros of the per-piece function `build(piece) -> (numerator, value_tol)`
+/// (only the rising ones with `rising_only`: the minima of a function whose
+/// derivative has that numerator).
 ///
 /// `tol` is the geometric tolerance; each piece's parameter tolerance is
 /// `tol / speed bound` of that piece.
 pub fn zeros_on_curve(
     curve: &Curve,
     tol: f64,
+    rising_only: bool,
     stats: &mut QueryStats,
     mut build: impl FnMut(&RationalBezierCurve) -> (Bernstein, f64),
 ) -> Result<(Vec<CurveZero>, Vec<CurveStretch>), QueryError> {
@@ -54,7 +57,8 @@ pub fn zeros_on_curve(
     let mut stretches: Vec<CurveStretch> = Vec::new();
     for (i, piece) in curve.pieces.iter().enumerate() {
         let (p, vt) = build(&piece.bezier);
-        let opts = RootOptions::new(piece.bezier.param_tolerance(tol), vt);
+        let mut opts = RootOptions::new(piece.bezier.param_tolerance(tol), vt);
+        opts.rising_only = rising_only;
         let roots = find_roots(&p, &opts, stats)?;
         for r in roots.roots {
             let t = piece.to_curve_param(r.t);

@@ -109,7 +109,7 @@ pub fn line_distance_numerator(piece: &RationalBezierCurve, direction: &Vec3, or
 
 /// Meeting points of a curve with a flat.
 pub fn meetings(curve: &Curve, flat: &Flat, opts: &QueryOptions, stats: &mut QueryStats) -> Result<Vec<Place>, QueryError> {
-    let (zeros, stretches) = zeros_on_curve(curve, opts.tolerance, stats, |piece| flat.meeting_numerator(piece, opts.tolerance))?;
+    let (zeros, stretches) = zeros_on_curve(curve, opts.tolerance, false, stats, |piece| flat.meeting_numerator(piece, opts.tolerance))?;
     let mut out: Vec<Place> = zeros.iter().map(|z| meeting_place(curve, flat, z)).collect();
     // A curve lying in the flat along a stretch: its two ends.
     for s in &stretches {
@@ -143,7 +143,7 @@ fn meeting_place(curve: &Curve, flat: &Flat, z: &CurveZero) -> Place {
 /// Stationary points of the (signed) distance to a flat, classified on the
 /// distance, and the end points / joints.
 pub fn stationary(curve: &Curve, flat: &Flat, opts: &QueryOptions, stats: &mut QueryStats) -> Result<(Vec<Candidate>, Vec<Candidate>), QueryError> {
-    let (zeros, stretches) = zeros_on_curve(curve, opts.tolerance, stats, |piece| (flat.stationary_numerator(piece), 0.0))?;
+    let (zeros, stretches) = zeros_on_curve(curve, opts.tolerance, false, stats, |piece| (flat.stationary_numerator(piece), 0.0))?;
     let value = |t: f64| flat.distance_of(&curve.eval(t));
     let (t_start, t_end) = curve.domain();
     let h = (t_end - t_start) * 1e-4;

@@ -30,10 +30,16 @@ pub struct Candidate {
     pub distance: f64,
 }
 
-/// Every stationary point of |P(t) - q| plus the end points and joints
-/// (flagged by `kind == None`).
-pub(crate) fn stationary_points(curve: &Curve, q: &Vec3, opts: &QueryOptions, stats: &mut QueryStats) -> Result<(Vec<Candidate>, Vec<Candidate>), QueryError> {
-    let (zeros, stretches) = zeros_on_curve(curve, opts.tolerance, stats, |piece| {
+/// Every stationary point of |P(t) - q| (only the local minima with
+/// `minima_only`) plus the end points and joints (with `kind == None`).
+pub(crate) fn stationary_points(
+    curve: &Curve,
+    q: &Vec3,
+    minima_only: bool,
+    opts: &QueryOptions,
+    stats: &mut QueryStats,
+) -> Result<(Vec<Candidate>, Vec<Candidate>), QueryError> {
+    let (zeros, stretches) = zeros_on_curve(curve, opts.tolerance, minima_only, stats, |piece| {
         let y = piece.offset_numerators(q);
         let poly = dot(&y[..piece.dim()], &piece.hodograph_numerators()[..piece.dim()]);
         (poly, 0.0)
@@ -42,7 +48,7 @@ pub(crate) fn stationary_points(curve: &Curve, q: &Vec3, opts: &QueryOptions, st
     for z in &zeros {
         let piece = &curve.pieces[z.piece];
         let p = piece.bezier.eval(z.s);
-        let kind = classify(curve, q, z.t, opts);
+        let kind = if minima_only { ExtremumKind::Min } else { classify(curve, q, z.t, opts) };
         let mut place = Place::on_curve(z.t, p);
         place.kind = Some(kind);
         stationary.push(Candidate { distance: math::dist(&p, q), place });
@@ -85,7 +91,7 @@ fn classify(curve: &Curve, q: &Vec3, t: f64, opts: &QueryOptions) -> ExtremumKin
 /// `extrema` of a curve against a point: every stationary point of the
 /// distance, and the global min and max with end points included.
 pub fn extrema_curve_point(curve: &Curve, q: &Vec3, opts: &QueryOptions, stats: &mut QueryStats) -> Result<ExtremaResult, QueryError> {
-    let (stationary, ends) = stationary_points(curve, q, opts, stats)?;
+    let (stationary, ends) = stationary_points(curve, q, false, opts, stats)?;
     Ok(assemble_extrema(stationary, ends))
 }
 

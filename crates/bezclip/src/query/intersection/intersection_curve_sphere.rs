@@ -19,7 +19,7 @@ use crate::shape::Sphere;
 /// `intersect` of a curve with a ball.
 pub fn intersection_curve_sphere(curve: &Curve, sphere: &Sphere, opts: &QueryOptions, stats: &mut QueryStats) -> Result<IntersectResult, QueryError> {
     let r = sphere.radius;
-    let (zeros, stretches) = zeros_on_curve(curve, opts.tolerance, stats, |piece| {
+    let (zeros, stretches) = zeros_on_curve(curve, opts.tolerance, false, stats, |piece| {
         let vt = 2.0 * r * opts.tolerance * min_weight_squared(piece);
         (sphere_test_numerator(piece, sphere), vt)
     })?;
