@@ -9,47 +9,55 @@
 //! the clipped interval. With `band = 0` this is Nishita's clipping against
 //! the axis; a positive band keeps near-zeros (touchings within tolerance).
 
-use smallvec::SmallVec;
+/// Hull vertex indices, on the stack (up to 256 control points).
+struct Chain {
+    idx: [u8; 256],
+    len: usize,
+}
 
-type Chain = SmallVec<[u32; 16]>;
+impl Chain {
+    fn as_slice(&self) -> &[u8] {
+        &self.idx[..self.len]
+    }
+}
 
-/// The turn of (o, a, b) with abscissae in index units (the common factor
-/// 1/n² does not change the sign).
+/// The turn of (o, a, b), abscissae in index units (the common factor 1/n²
+/// does not change the sign); > 0 turns left.
 #[inline]
 fn cross(c: &[f64], o: usize, a: usize, b: usize) -> f64 {
-    (a as f64 - o as f64) * (c[b] - c[o]) - (c[a] - c[o]) * (b as f64 - o as f64)
+    (a - o) as f64 * (c[b] - c[o]) - (c[a] - c[o]) * (b - o) as f64
 }
 
 /// Lower (`lower = true`) or upper chain of the points (k/n, c_k), left to right.
 fn chain(c: &[f64], lower: bool) -> Chain {
-    let mut h: Chain = SmallVec::new();
+    let mut h = Chain { idx: [0; 256], len: 0 };
     for k in 0..c.len() {
-        while h.len() >= 2 {
-            let z = cross(c, h[h.len() - 2] as usize, h[h.len() - 1] as usize, k);
+        while h.len >= 2 {
+            let z = cross(c, h.idx[h.len - 2] as usize, h.idx[h.len - 1] as usize, k);
             if (lower && z <= 0.0) || (!lower && z >= 0.0) {
-                h.pop();
+                h.len -= 1;
             } else {
                 break;
             }
         }
-        h.push(k as u32);
+        h.idx[h.len] = k as u8;
+        h.len += 1;
     }
     h
 }
 
-/// The interval of x where the chain's value satisfies `inside(y)`, given the
-/// chain is convex (lower) or concave (upper) so that the set is one interval.
-/// `level` is the crossing value (band for the lower chain, -band for the upper).
+/// The interval of x where the chain satisfies y <= level (lower chain,
+/// convex) or y >= level (upper chain, concave): one interval either way.
 fn sublevel(c: &[f64], h: &Chain, level: f64, lower: bool) -> Option<(f64, f64)> {
+    let h = h.as_slice();
     let n = (c.len() - 1) as f64;
-    let ok = |y: f64| if lower { y <= level } else { y >= level };
-    let first = h.iter().position(|&k| ok(c[k as usize]))?;
-    let last = h.iter().rposition(|&k| ok(c[k as usize]))?;
+    let ok = |k: u8| if lower { c[k as usize] <= level } else { c[k as usize] >= level };
+    let first = h.iter().position(|&k| ok(k))?;
+    let last = h.iter().rposition(|&k| ok(k))?;
     let cross_at = |i: usize, j: usize| {
-        let (xi, yi) = (h[i] as f64 / n, c[h[i] as usize]);
-        let (xj, yj) = (h[j] as f64 / n, c[h[j] as usize]);
-        let s = (yi - level) / (yi - yj);
-        xi + s.clamp(0.0, 1.0) * (xj - xi)
+        let (ki, kj) = (h[i] as usize, h[j] as usize);
+        let s = (c[ki] - level) / (c[ki] - c[kj]);
+        (ki as f64 + s.clamp(0.0, 1.0) * (kj as f64 - ki as f64)) / n
     };
     let lo = if first == 0 { 0.0 } else { cross_at(first - 1, first) };
     let hi = if last == h.len() - 1 { 1.0 } else { cross_at(last + 1, last) };
@@ -59,14 +67,19 @@ fn sublevel(c: &[f64], h: &Chain, level: f64, lower: bool) -> Option<(f64, f64)>
 /// The sub-interval of \[0, 1\] where the convex hull of the control polygon
 /// meets the band |y| <= `band`, or `None` when it misses it (a proof that
 /// |p| > band on \[0, 1\]).
+///
+/// # Panics
+/// For more than 256 coefficients (degree 255; far beyond any query).
 pub fn clip_to_band(c: &[f64], band: f64) -> Option<(f64, f64)> {
+    assert!(c.len() <= 256, "hull clipping supports degree up to 255");
     if c.len() == 1 {
         return if c[0].abs() <= band { Some((0.0, 1.0)) } else { None };
     }
-    let lower = chain(c, true);
-    let (a0, a1) = sublevel(c, &lower, band, true)?;
-    let upper = chain(c, false);
-    let (b0, b1) = sublevel(c, &upper, -band, false)?;
+    // Only the chain that can reach the band matters on each side: when every
+    // coefficient is >= -band the upper condition holds everywhere.
+    let (lo_c, hi_c) = crate::bernstein::coeff_bounds(c);
+    let (a0, a1) = if hi_c <= band { (0.0, 1.0) } else { sublevel(c, &chain(c, true), band, true)? };
+    let (b0, b1) = if lo_c >= -band { (0.0, 1.0) } else { sublevel(c, &chain(c, false), -band, false)? };
     let lo = a0.max(b0);
     let hi = a1.min(b1);
     if lo <= hi {
