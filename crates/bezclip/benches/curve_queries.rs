@@ -60,5 +60,9 @@ fn bench(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, bench);
+criterion_group!(
+    /// The curve kernel benches.
+    benches,
+    bench
+);
 criterion_main!(benches);

@@ -12,6 +12,7 @@
 pub mod bernstein;
 pub mod clip;
 pub mod curve;
+pub mod document;
 pub mod math;
 pub mod query;
 pub mod shape;

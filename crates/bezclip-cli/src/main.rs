@@ -1,0 +1,211 @@
+//! `bezclip`: answers the queries of a FORMAT.md document.
+//!
+//! ```text
+//! bezclip query [--pretty] FILE      (FILE may be - for standard input)
+//! ```
+//!
+//! Exit status 0 with the results on standard output; 2 on bad input or
+//! usage, with one line per problem on standard error and nothing on
+//! standard output; 1 when the output cannot be written.
+
+use std::io::{self, Read, Write};
+use std::process::ExitCode;
+
+use bezclip::document;
+
+const USAGE: &str = "\
+bezclip: exact contact queries between rational Bezier / NURBS curves and
+surfaces and spheres, ellipsoids, metaballs, planes, lines and points, by
+Bezier clipping.
+
+Usage:
+  bezclip query [--pretty] FILE    answer the queries of a JSON document
+  bezclip query [--pretty] -       the same, reading the document from stdin
+  bezclip --help                   this text
+  bezclip query --help             the document format, with an example
+  bezclip --version                the version
+
+Exit status: 0 answered (results on stdout); 2 bad input or usage (one
+line per problem on stderr, nothing on stdout); 1 the output could not be
+written.
+";
+
+const QUERY_HELP: &str = "\
+bezclip query: answer the queries of a JSON document (FORMAT.md, version 1).
+
+Usage:
+  bezclip query [--pretty] FILE    read the document from FILE
+  bezclip query [--pretty] -       read it from standard input
+
+Options:
+  --pretty    indent the output
+  -h, --help  this text
+
+The document names shapes and asks questions about pairs of them:
+
+  {
+    \"version\": 1,
+    \"shapes\": {
+      \"arc\":  { \"type\": \"bezier_curve\",
+                \"points\": [[1, 0], [1, 1], [0, 1]],
+                \"weights\": [1, 0.7071067811865476, 1] },
+      \"ball\": { \"type\": \"sphere\", \"center\": [2, 2], \"radius\": 0.5 }
+    },
+    \"queries\": [
+      { \"id\": \"q1\", \"op\": \"distance\",  \"a\": \"arc\", \"b\": \"ball\" },
+      { \"id\": \"q2\", \"op\": \"intersect\", \"a\": \"arc\", \"b\": \"ball\" }
+    ]
+  }
+
+Points have 2 numbers (the plane) or 3 (space); the two shapes of a query
+must share a dimension. \"tolerance\" (optional) is the absolute accuracy of
+every reported number; by default 1e-9 times the diagonal of the bounding
+box of the control points.
+
+Shape types (fields):
+  point (at)                 line (origin, direction)   segment (from, to)
+  ray (origin, direction)    plane (origin, normal; 3D only)
+  bezier_curve (points, weights?)
+  bezier_surface (points [m+1][n+1][3], weights?)
+  nurbs_curve (degree, knots, points, weights?)
+  nurbs_surface (degree_u, degree_v, knots_u, knots_v, points, weights?)
+  sphere (center, radius)    ellipsoid (center, radii, axes?)
+  metaballs (balls: [{center, radius, strength?}], threshold?)
+  triangle_mesh (vertices, triangles)
+  swept_sphere (radius, path: an inline bezier_curve or nurbs_curve)
+
+Operations (a is the curve or surface, b the other shape):
+  distance       minimum distance; closest points; signed_distance to a sphere
+  intersect      where a meets b: points (sorted by parameter), inside intervals
+  extrema        every stationary point of the distance from a to b (point,
+                 line, plane), with the global min and max
+  touches        quick test: false proves there is no contact
+  first_contact  a is a swept_sphere: when does it first touch b
+  raycast        a is a ray: first hit on b
+
+Output, on stdout, in the order of the queries:
+  { \"version\": 1, \"results\": [ { \"id\": \"q1\", \"op\": \"distance\",
+    \"distance\": ..., \"intersects\": false, \"closest\": {...},
+    \"stats\": { \"subdivisions\": ..., \"clips\": ..., \"micros\": ... } }, ... ] }
+A query the kernel could not answer gets \"error\": MESSAGE instead.
+
+The whole document is checked before anything is computed. On bad input
+the exit status is 2 and every problem is one line on stderr, naming its
+place, e.g.
+  shapes.c1.weights[2]: weight must be finite and > 0 (got -1)
+  queries[3].b: no shape named \"s9\"
+and nothing is printed on stdout.
+
+Exit status: 0 answered; 2 bad input or usage; 1 the output could not be
+written.
+";
+
+/// Exit status for bad input or usage.
+const BAD_INPUT: u8 = 2;
+/// Exit status when the output cannot be written.
+const OUTPUT_FAILED: u8 = 1;
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match args.first().map(String::as_str) {
+        None => usage_error("no command given"),
+        Some("-h" | "--help" | "help") => print_text(USAGE),
+        Some("-V" | "--version" | "version") => print_text(&format!("bezclip {}\n", env!("CARGO_PKG_VERSION"))),
+        Some("query") => query(&args[1..]),
+        Some(other) if other.starts_with('-') => usage_error(&format!("unknown option '{other}'")),
+        Some(other) => usage_error(&format!("unknown command '{other}' (the command is 'query': bezclip query FILE)")),
+    }
+}
+
+fn usage_error(msg: &str) -> ExitCode {
+    eprintln!("bezclip: {msg}");
+    eprintln!("usage: bezclip query [--pretty] FILE   (FILE or - for stdin; bezclip --help for more)");
+    ExitCode::from(BAD_INPUT)
+}
+
+fn print_text(text: &str) -> ExitCode {
+    let mut out = io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(_) => ExitCode::from(OUTPUT_FAILED),
+    }
+}
+
+fn query(args: &[String]) -> ExitCode {
+    let mut pretty = false;
+    let mut file: Option<&str> = None;
+    let mut only_files = false;
+    for a in args {
+        match a.as_str() {
+            s if only_files || s == "-" || !s.starts_with('-') => {
+                if let Some(f) = file {
+                    return usage_error(&format!("query takes one FILE (got '{f}' and '{s}')"));
+                }
+                file = Some(s);
+            }
+            "--" => only_files = true,
+            "--pretty" => pretty = true,
+            "-h" | "--help" => return print_text(QUERY_HELP),
+            s => return usage_error(&format!("unknown option '{s}' for query")),
+        }
+    }
+    let Some(file) = file else {
+        return usage_error("query needs a FILE (or - to read standard input)");
+    };
+    let source = if file == "-" { "<stdin>" } else { file };
+
+    let bytes = if file == "-" {
+        let mut buf = Vec::new();
+        io::stdin().lock().read_to_end(&mut buf).map(|_| buf)
+    } else {
+        std::fs::read(file)
+    };
+    let bytes = match bytes {
+        Ok(b) => b,
+        Err(e) => {
+            eprintln!("{source}: cannot read: {e}");
+            return ExitCode::from(BAD_INPUT);
+        }
+    };
+    let text = match std::str::from_utf8(&bytes) {
+        Ok(t) => t,
+        Err(e) => {
+            let (line, column) = line_column(&bytes[..e.valid_up_to()]);
+            eprintln!("{source}:{line}:{column}: not UTF-8 text");
+            return ExitCode::from(BAD_INPUT);
+        }
+    };
+
+    let doc = match document::parse(text) {
+        Ok(d) => d,
+        Err(errors) => {
+            let mut err = io::stderr().lock();
+            for line in errors.lines_for(source) {
+                let _ = writeln!(err, "{line}");
+            }
+            return ExitCode::from(BAD_INPUT);
+        }
+    };
+    let value = document::run(&doc);
+    let text = if pretty { serde_json::to_string_pretty(&value) } else { serde_json::to_string(&value) };
+    let Ok(text) = text else {
+        eprintln!("bezclip: internal error: the results could not be written as JSON");
+        return ExitCode::from(OUTPUT_FAILED);
+    };
+    let mut out = io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|_| out.write_all(b"\n")).and_then(|_| out.flush()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("bezclip: cannot write the results: {e}");
+            ExitCode::from(OUTPUT_FAILED)
+        }
+    }
+}
+
+/// 1-based line and column (in characters) just after `prefix`.
+fn line_column(prefix: &[u8]) -> (usize, usize) {
+    let text = String::from_utf8_lossy(prefix);
+    let line = text.matches('\n').count() + 1;
+    let column = text.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}
