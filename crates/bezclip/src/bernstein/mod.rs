@@ -359,6 +359,51 @@ pub fn restrict_in_place(c: &mut [f64], a: f64, b: f64) {
     }
 }
 
+/// [`restrict_in_place`] on two coefficient lists of one degree at once (a
+/// polynomial and its tolerance envelope): the two de Casteljau chains run
+/// side by side.
+///
+/// # Panics
+/// If the lengths differ.
+pub fn restrict_pair_in_place(c: &mut [f64], e: &mut [f64], a: f64, b: f64) {
+    assert_eq!(c.len(), e.len(), "restrict_pair_in_place needs equal lengths");
+    let n = c.len() - 1;
+    if n == 0 {
+        return;
+    }
+    if b < 1.0 {
+        let s = 1.0 - b;
+        for r in 1..n + 1 {
+            let (rc, re) = (&mut c[r - 1..], &mut e[r - 1..]);
+            let (mut pc, mut pe) = (rc[0], re[0]);
+            for (x, y) in rc[1..].iter_mut().zip(re[1..].iter_mut()) {
+                let (cx, cy) = (*x, *y);
+                *x = s * pc + b * cx;
+                *y = s * pe + b * cy;
+                pc = cx;
+                pe = cy;
+            }
+        }
+    }
+    if a > 0.0 {
+        let t = a / b;
+        let s = 1.0 - t;
+        for m in (1..n + 1).rev() {
+            for k in 0..m {
+                c[k] = s * c[k] + t * c[k + 1];
+                e[k] = s * e[k] + t * e[k + 1];
+            }
+        }
+    }
+}
+
+/// The polynomial whose coefficients are |c_k|: with nonnegative
+/// coefficients it bounds |p| and is the usual carrier of roundoff bounds
+/// (|p·q| <= |p|·|q| coefficientwise).
+pub fn abs_coeffs(p: &Bernstein) -> Bernstein {
+    Bernstein { coeffs: p.coeffs.iter().map(|c| c.abs()).collect() }
+}
+
 /// The dot product Σ_c x_c · y_c of two lists of polynomials, used for
 /// P'·(P-Q) and |P-Q|². All x_c share one degree and all y_c another; the
 /// products are accumulated in the scaled basis C(n,i)C(m,j) and normalized

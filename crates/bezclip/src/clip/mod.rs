@@ -38,7 +38,7 @@
 
 pub mod hull;
 
-use crate::bernstein::{coeff_bounds, eval_coeffs, restrict_in_place, Bernstein, Coeffs};
+use crate::bernstein::{coeff_bounds, eval_coeffs, restrict_in_place, restrict_pair_in_place, Bernstein, Coeffs};
 
 /// A clip must remove at least this share of a piece, else the piece is split
 /// in two (Sederberg and Nishita use 20 %).
@@ -154,9 +154,49 @@ pub enum SolveError {
 }
 
 struct Piece {
+    /// Coefficients of p on [a, b].
     c: Coeffs,
+    /// Coefficients of the tolerance envelope on [a, b] (empty: none).
+    e: Coeffs,
     a: f64,
     b: f64,
+}
+
+/// The value tolerance of one piece: `opts.value_tol`, plus the envelope,
+/// plus the roundoff of the piece's own coefficients.
+struct PieceTolerance {
+    /// A bound over the whole piece (for the sign test and the band).
+    max: f64,
+    /// The roundoff part alone.
+    roundoff: f64,
+}
+
+impl Piece {
+    fn tolerance(&self, opts: &RootOptions) -> PieceTolerance {
+        let n = self.c.len() as f64;
+        let scale = self.c.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let roundoff = ROUNDOFF_ULPS * f64::EPSILON * n * scale;
+        let env = self.e.iter().fold(0.0f64, |m, x| m.max(*x));
+        PieceTolerance { max: opts.value_tol + env + roundoff, roundoff }
+    }
+
+    /// The tolerance at local s (the envelope evaluated there).
+    fn tolerance_at(&self, s: f64, opts: &RootOptions, tol: &PieceTolerance) -> f64 {
+        let env = if self.e.is_empty() { 0.0 } else { eval_coeffs(&self.e, s) };
+        opts.value_tol + env + tol.roundoff
+    }
+
+    fn restrict(&mut self, l: f64, h: f64) {
+        if self.e.is_empty() {
+            restrict_in_place(&mut self.c, l, h);
+        } else {
+            restrict_pair_in_place(&mut self.c, &mut self.e, l, h);
+        }
+        let width = self.b - self.a;
+        let (a, b) = (self.a + l * width, self.a + h * width);
+        self.a = a;
+        self.b = b.max(a);
+    }
 }
 
 /// Every zero of `p` on \[0, 1\].
@@ -176,58 +216,76 @@ struct Piece {
 /// assert!((r.roots[0].t - 0.25).abs() < 1e-12 && (r.roots[1].t - 0.75).abs() < 1e-12);
 /// ```
 pub fn find_roots(p: &Bernstein, opts: &RootOptions, stats: &mut SolveStats) -> Result<Roots, SolveError> {
+    solve(p, None, opts, stats)
+}
+
+/// Every zero of `p` on \[0, 1\], where |p(t)| <= `opts.value_tol` +
+/// `envelope(t)` counts as zero.
+///
+/// The envelope (>= 0 on \[0, 1\]) is a tolerance that varies along t: a
+/// geometric tolerance carried into p's units (for |P - c|² - R² with
+/// denominator W², 2·R·tol·W(t)²) plus a bound on the roundoff with which p's
+/// coefficients were formed. It is restricted along with p, so decisions are
+/// local: a touching where W is large and a crossing where W is tiny are both
+/// judged at their own scale.
+///
+/// # Panics
+/// If the envelope's degree differs from p's.
+pub fn find_roots_with_envelope(p: &Bernstein, envelope: &Bernstein, opts: &RootOptions, stats: &mut SolveStats) -> Result<Roots, SolveError> {
+    assert_eq!(p.degree(), envelope.degree(), "the envelope must have the degree of the polynomial");
+    solve(p, Some(envelope), opts, stats)
+}
+
+fn solve(p: &Bernstein, envelope: Option<&Bernstein>, opts: &RootOptions, stats: &mut SolveStats) -> Result<Roots, SolveError> {
     let mut out = Roots::default();
-    let scale = p.max_abs();
-    let n = p.degree();
-    let zero_tol = ROUNDOFF_ULPS * f64::EPSILON * (n as f64 + 1.0) * scale;
-    let vt = opts.value_tol.max(zero_tol);
-    if scale <= vt {
+    let top = Piece { c: Coeffs::from_slice(p.coeffs()), e: envelope.map(|e| Coeffs::from_slice(e.coeffs())).unwrap_or_default(), a: 0.0, b: 1.0 };
+    if within_tolerance(&top, opts) {
         out.zero_intervals.push([0.0, 1.0]);
         return Ok(out);
     }
-    let mut work = vec![Piece { c: Coeffs::from_slice(p.coeffs()), a: 0.0, b: 1.0 }];
+    let mut work = vec![top];
     let mut examined = 0usize;
     while let Some(mut piece) = work.pop() {
         examined += 1;
         if examined > MAX_PIECES {
             return Err(SolveError::TooManyPieces { pieces: MAX_PIECES });
         }
+        let tol = piece.tolerance(opts);
+        let vt = tol.max;
         let (lo, hi) = coeff_bounds(&piece.c);
         if lo > vt || hi < -vt {
             continue;
         }
-        match shape_of(&piece.c, zero_tol) {
+        match shape_of(&piece.c, tol.roundoff) {
             Shape::Monotone => {
-                monotone_piece(&piece, opts, vt, stats, &mut out)?;
+                monotone_piece(&piece, opts, &tol, stats, &mut out)?;
                 continue;
             }
             Shape::Convex(sign) => {
-                convex_piece(piece, sign, opts, vt, zero_tol, stats, &mut out, &mut work)?;
+                convex_piece(piece, sign, opts, &tol, stats, &mut out, &mut work)?;
                 continue;
             }
             Shape::General => {}
         }
         let width = piece.b - piece.a;
         if width <= opts.param_tol {
-            tiny_piece(&piece, vt, opts.rising_only, &mut out);
+            tiny_piece(&piece, opts, &tol, &mut out);
             continue;
         }
-        if lo >= -vt && hi <= vt && width >= STRETCH_MIN_WIDTH {
+        if width >= STRETCH_MIN_WIDTH && within_tolerance(&piece, opts) {
             out.zero_intervals.push([piece.a, piece.b]);
             continue;
         }
         stats.clips += 1;
         let Some((l, h)) = hull::clip_to_band(&piece.c, vt) else { continue };
         if l > 0.0 || h < 1.0 {
-            restrict_in_place(&mut piece.c, l, h);
-            let (a, b) = (piece.a + l * width, piece.a + h * width);
-            piece.a = a;
-            piece.b = b.max(a);
+            piece.restrict(l, h);
         }
         if h - l <= 1.0 - MIN_CLIP_REDUCTION {
             work.push(piece);
         } else if piece.b - piece.a <= opts.param_tol {
-            tiny_piece(&piece, vt, opts.rising_only, &mut out);
+            let tol = piece.tolerance(opts);
+            tiny_piece(&piece, opts, &tol, &mut out);
         } else {
             stats.subdivisions += 1;
             let (left, right) = split_piece(&piece, 0.5);
@@ -235,8 +293,15 @@ pub fn find_roots(p: &Bernstein, opts: &RootOptions, stats: &mut SolveStats) -> 
             work.push(left);
         }
     }
-    finish(&mut out, p, opts, vt);
+    finish(&mut out, p, envelope, opts);
     Ok(out)
+}
+
+/// True when every coefficient lies within the tolerance of the same index:
+/// p is zero within tolerance on the whole piece.
+fn within_tolerance(piece: &Piece, opts: &RootOptions) -> bool {
+    let tol = piece.tolerance(opts);
+    piece.c.iter().enumerate().all(|(k, c)| c.abs() <= opts.value_tol + tol.roundoff + piece.e.get(k).copied().unwrap_or(0.0))
 }
 
 enum Shape {
@@ -277,15 +342,14 @@ fn shape_of(c: &[f64], slack: f64) -> Shape {
 }
 
 fn split_piece(piece: &Piece, s: f64) -> (Piece, Piece) {
-    let (l, r) = Bernstein::new(&piece.c).split_at(s);
-    let m = piece.a + s * (piece.b - piece.a);
-    (
-        Piece { c: Coeffs::from_slice(l.coeffs()), a: piece.a, b: m },
-        Piece { c: Coeffs::from_slice(r.coeffs()), a: m, b: piece.b },
-    )
+    let mut left = Piece { c: piece.c.clone(), e: piece.e.clone(), a: piece.a, b: piece.b };
+    let mut right = Piece { c: piece.c.clone(), e: piece.e.clone(), a: piece.a, b: piece.b };
+    left.restrict(0.0, s);
+    right.restrict(s, 1.0);
+    (left, right)
 }
 
-fn monotone_piece(piece: &Piece, opts: &RootOptions, vt: f64, stats: &mut SolveStats, out: &mut Roots) -> Result<(), SolveError> {
+fn monotone_piece(piece: &Piece, opts: &RootOptions, tol: &PieceTolerance, stats: &mut SolveStats, out: &mut Roots) -> Result<(), SolveError> {
     let c0 = piece.c[0];
     let cn = piece.c[piece.c.len() - 1];
     if c0 == 0.0 && cn == 0.0 {
@@ -300,21 +364,21 @@ fn monotone_piece(piece: &Piece, opts: &RootOptions, vt: f64, stats: &mut SolveS
         let t = converge_monotone(&piece.c, opts.param_tol / (piece.b - piece.a), stats)
             .map_err(|_| SolveError::NoConvergence { lo: piece.a, hi: piece.b })?;
         out.roots.push(Root { t: piece.a + t * (piece.b - piece.a), tangent: false });
-    } else if c0.abs().min(cn.abs()) <= vt {
-        // No crossing, but an end of the piece touches zero within tolerance.
-        let t = if c0.abs() <= cn.abs() { piece.a } else { piece.b };
-        out.roots.push(Root { t, tangent: true });
+        return Ok(());
+    }
+    // No crossing, but an end of the piece may touch zero within tolerance.
+    let (s, v) = if c0.abs() <= cn.abs() { (0.0, c0) } else { (1.0, cn) };
+    if v.abs() <= piece.tolerance_at(s, opts, tol) {
+        out.roots.push(Root { t: if s == 0.0 { piece.a } else { piece.b }, tangent: true });
     }
     Ok(())
 }
 
-#[allow(clippy::too_many_arguments)]
 fn convex_piece(
     piece: Piece,
     sign: f64,
     opts: &RootOptions,
-    vt: f64,
-    zero_tol: f64,
+    tol: &PieceTolerance,
     stats: &mut SolveStats,
     out: &mut Roots,
     work: &mut Vec<Piece>,
@@ -323,21 +387,22 @@ fn convex_piece(
     let d: Coeffs = piece.c.windows(2).map(|w| w[1] - w[0]).collect();
     let width = piece.b - piece.a;
     let s = converge_monotone(&d, opts.param_tol / width, stats).map_err(|_| SolveError::NoConvergence { lo: piece.a, hi: piece.b })?;
-    let m = sign * eval_coeffs(&piece.c, s);
-    if m > vt {
-        return Ok(());
-    }
     let edge = opts.param_tol / width;
     if s <= edge || s >= 1.0 - edge {
         // The critical point sits on an end: the piece is monotone in effect.
-        return monotone_piece(&piece, opts, vt, stats, out);
+        return monotone_piece(&piece, opts, tol, stats, out);
+    }
+    let m = sign * eval_coeffs(&piece.c, s);
+    let at = piece.tolerance_at(s, opts, tol);
+    if m > at {
+        return Ok(());
     }
     let t_star = piece.a + s * width;
-    if m >= -zero_tol {
-        if opts.rising_only {
-            return Ok(());
+    if m >= -at {
+        // Zero to within the tolerance at the critical point: one touching.
+        if !opts.rising_only {
+            out.roots.push(Root { t: t_star, tangent: true });
         }
-        out.roots.push(Root { t: t_star, tangent: true });
         return Ok(());
     }
     stats.subdivisions += 1;
@@ -347,16 +412,16 @@ fn convex_piece(
     Ok(())
 }
 
-fn tiny_piece(piece: &Piece, vt: f64, rising_only: bool, out: &mut Roots) {
+fn tiny_piece(piece: &Piece, opts: &RootOptions, tol: &PieceTolerance, out: &mut Roots) {
     let c0 = piece.c[0];
     let cn = piece.c[piece.c.len() - 1];
-    if rising_only && !(c0 <= 0.0 && cn >= 0.0) {
+    if opts.rising_only && !(c0 <= 0.0 && cn >= 0.0) {
         return;
     }
     if c0 * cn <= 0.0 {
         let t = if c0 == cn { 0.5 } else { c0 / (c0 - cn) };
         out.roots.push(Root { t: piece.a + t.clamp(0.0, 1.0) * (piece.b - piece.a), tangent: false });
-    } else if piece.c.iter().any(|c| c.abs() <= vt) || eval_coeffs(&piece.c, 0.5).abs() <= vt {
+    } else if eval_coeffs(&piece.c, 0.5).abs() <= piece.tolerance_at(0.5, opts, tol) {
         out.roots.push(Root { t: 0.5 * (piece.a + piece.b), tangent: true });
     }
 }
@@ -417,7 +482,7 @@ pub fn converge_monotone(c: &[f64], param_tol: f64, stats: &mut SolveStats) -> R
 /// between which |p| stays within the value tolerance cannot be told apart
 /// (a triple root, a touching found from both sides) and are reported once,
 /// as a crossing when p changes sign across the cluster, else as a touching.
-fn finish(out: &mut Roots, p: &Bernstein, opts: &RootOptions, vt: f64) {
+fn finish(out: &mut Roots, p: &Bernstein, envelope: Option<&Bernstein>, opts: &RootOptions) {
     out.roots.sort_by(|x, y| x.t.total_cmp(&y.t));
     let merge = 2.0 * opts.param_tol;
     let mut merged: Vec<Root> = Vec::with_capacity(out.roots.len());
@@ -446,10 +511,7 @@ fn finish(out: &mut Roots, p: &Bernstein, opts: &RootOptions, vt: f64) {
     let mut i = 0;
     while i < merged.len() {
         let mut j = i;
-        while j + 1 < merged.len()
-            && p.eval(0.5 * (merged[j].t + merged[j + 1].t)).abs() <= vt
-            && p.restrict(merged[j].t, merged[j + 1].t).max_abs() <= vt
-        {
+        while j + 1 < merged.len() && indistinct(p, envelope, opts, merged[j].t, merged[j + 1].t) {
             j += 1;
         }
         if j == i {
@@ -464,6 +526,19 @@ fn finish(out: &mut Roots, p: &Bernstein, opts: &RootOptions, vt: f64) {
     }
     out.roots = clustered;
     out.zero_intervals = intervals;
+}
+
+/// True when |p| stays within tolerance all the way between zeros at t0 < t1.
+fn indistinct(p: &Bernstein, envelope: Option<&Bernstein>, opts: &RootOptions, t0: f64, t1: f64) -> bool {
+    let mid = 0.5 * (t0 + t1);
+    let env_mid = envelope.map_or(0.0, |e| e.eval(mid));
+    let piece = Piece {
+        c: Coeffs::from_slice(p.restrict(t0, t1).coeffs()),
+        e: envelope.map(|e| Coeffs::from_slice(e.restrict(t0, t1).coeffs())).unwrap_or_default(),
+        a: t0,
+        b: t1,
+    };
+    p.eval(mid).abs() <= opts.value_tol + env_mid + piece.tolerance(opts).roundoff && within_tolerance(&piece, opts)
 }
 
 #[cfg(test)]

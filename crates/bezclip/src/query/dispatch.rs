@@ -112,6 +112,12 @@ fn route(op: Op, a: &Shape, b: &Shape, opts: &QueryOptions, stats: &mut QuerySta
         (Op::Distance, S::Curve(c), S::Line(l)) => go!(Distance, distance_curve_line::distance_curve_line(c, l, opts, stats)),
         (Op::Intersect, S::Curve(c), S::Segment(l)) => go!(Intersect, intersection_curve_line::intersection_curve_segment(c, l, opts, stats)),
         (Op::Distance, S::Curve(c), S::Segment(l)) => go!(Distance, distance_curve_line::distance_curve_segment(c, l, opts, stats)),
+        (Op::Touches, S::Curve(c), S::Ellipsoid(e)) => quick!(touches_curve_ellipsoid::touches_curve_ellipsoid(c, e, opts)),
+        (Op::Intersect, S::Curve(c), S::Ellipsoid(e)) => go!(Intersect, intersection_curve_ellipsoid::intersection_curve_ellipsoid(c, e, opts, stats)),
+        (Op::Distance, S::Curve(c), S::Ellipsoid(e)) => go!(Distance, distance_curve_ellipsoid::distance_curve_ellipsoid(c, e, opts, stats)),
+        (Op::Touches, S::Curve(c), S::Metaballs(m)) => quick!(touches_curve_metaballs::touches_curve_metaballs(c, m, opts)),
+        (Op::Intersect, S::Curve(c), S::Metaballs(m)) => go!(Intersect, intersection_curve_metaballs::intersection_curve_metaballs(c, m, opts, stats)),
+        (Op::Distance, S::Curve(c), S::Metaballs(m)) => go!(Distance, distance_curve_metaballs::distance_curve_metaballs(c, m, opts, stats)),
         _ => {}
     }
     Err(QueryError::Unsupported { op: op.as_str().into(), a: a.type_name().into(), b: b.type_name().into() })
