@@ -2,6 +2,7 @@
 //! workloads W1, W2 and W6 (random rational curves, weights in [0.3, 3],
 //! points and disks around them). The workload documents themselves are
 //! measured beside the peers by `bench/peers/compare.py`.
+#![allow(missing_docs)]
 
 use bezclip::curve::{Curve, RationalBezierCurve};
 use bezclip::query::dispatch::{run, Op};
@@ -34,7 +35,8 @@ fn cases(degree: usize, dim: usize, sphere: bool) -> Vec<(Shape, Shape)> {
             for v in q.iter_mut().take(dim) {
                 *v = rng.gen_range(-1.2..1.2);
             }
-            let b = if sphere { Shape::Sphere(Sphere { center: q, radius: rng.gen_range(0.2..1.0) }) } else { Shape::Point(Point { at: q }) };
+            let b =
+                if sphere { Shape::Sphere(Sphere { center: q, radius: rng.gen_range(0.2..1.0) }) } else { Shape::Point(Point { at: q }) };
             (Shape::Curve(c), b)
         })
         .collect()
@@ -60,9 +62,5 @@ fn bench(c: &mut Criterion) {
     }
 }
 
-criterion_group!(
-    /// The curve kernel benches.
-    benches,
-    bench
-);
+criterion_group!(benches, bench);
 criterion_main!(benches);

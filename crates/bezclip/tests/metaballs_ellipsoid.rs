@@ -389,7 +389,10 @@ fn overlapping_metaballs_crossings_match_the_sampled_field() {
             assert!((field(&mb.balls, &p.point) - mb.threshold).abs() < 1e-7, "case {case}");
         }
         assert_inside_matches(&got, |t| field(&mb.balls, &rc.eval(t)) >= mb.threshold, &format!("case {case}"));
-        assert_eq!(got.intersects, !reference.roots.is_empty() || field(&mb.balls, &rc.eval(0.5)) >= mb.threshold || !got.inside.is_empty());
+        assert_eq!(
+            got.intersects,
+            !reference.roots.is_empty() || field(&mb.balls, &rc.eval(0.5)) >= mb.threshold || !got.inside.is_empty()
+        );
         if !got.points.is_empty() {
             per_crossing.push(st.subdivisions as f64 / got.points.len() as f64);
         }
@@ -479,7 +482,8 @@ fn curve_wholly_inside() {
         assert!(d.intersects);
     }
     let e = Ellipsoid { center: [0.2, 0.0, 0.0], radii: [1.5, 0.8, 0.6], axes: random_axes(&mut ChaCha8Rng::seed_from_u64(3), 3), dim: 3 };
-    let small = RefCurve { pts: vec![[0.1, 0.0, 0.0], [0.2, 0.05, 0.02], [0.3, -0.05, 0.0], [0.35, 0.0, 0.01]], w: vec![1.0, 1.5, 0.8, 1.0] };
+    let small =
+        RefCurve { pts: vec![[0.1, 0.0, 0.0], [0.2, 0.05, 0.02], [0.3, -0.05, 0.0], [0.35, 0.0, 0.01]], w: vec![1.0, 1.5, 0.8, 1.0] };
     let got = intersection_curve_ellipsoid(&small.curve(3), &e, &opts(), &mut QueryStats::default()).unwrap();
     assert!(got.points.is_empty());
     assert_eq!(got.inside, vec![[0.0, 1.0]]);
@@ -510,7 +514,12 @@ fn touches_is_never_false_where_they_meet() {
             said_false += 1;
         }
         // Ellipsoids likewise.
-        let e = Ellipsoid { center: random_point(&mut rng, dim, -0.5, 0.5), radii: [rng.gen_range(0.3..1.5), rng.gen_range(0.3..1.5), rng.gen_range(0.3..1.5)], axes: random_axes(&mut rng, dim), dim };
+        let e = Ellipsoid {
+            center: random_point(&mut rng, dim, -0.5, 0.5),
+            radii: [rng.gen_range(0.3..1.5), rng.gen_range(0.3..1.5), rng.gen_range(0.3..1.5)],
+            axes: random_axes(&mut rng, dim),
+            dim,
+        };
         let meets = (0..=3000).any(|i| ellipsoid_implicit(&e, &rc.eval(i as f64 / 3000.0)) <= 0.0);
         if meets {
             assert!(touches_curve_ellipsoid(&curve, &e, &opts()).maybe, "ellipsoid case {case}");
@@ -855,7 +864,15 @@ fn tangent_line_to_a_rotated_ellipsoid() {
         let w = random_point(&mut rng, 3, -1.0, 1.0);
         let k = dot(&w, &grad) / dot(&grad, &grad);
         let tdir = [w[0] - k * grad[0], w[1] - k * grad[1], w[2] - k * grad[2]];
-        let line = RefCurve { pts: (0..4).map(|j| { let s = -1.0 + 2.0 * j as f64 / 3.0; [p[0] + s * tdir[0], p[1] + s * tdir[1], p[2] + s * tdir[2]] }).collect(), w: vec![1.0; 4] };
+        let line = RefCurve {
+            pts: (0..4)
+                .map(|j| {
+                    let s = -1.0 + 2.0 * j as f64 / 3.0;
+                    [p[0] + s * tdir[0], p[1] + s * tdir[1], p[2] + s * tdir[2]]
+                })
+                .collect(),
+            w: vec![1.0; 4],
+        };
         let got = intersection_curve_ellipsoid(&line.curve(3), &e, &opts(), &mut QueryStats::default()).unwrap();
         assert_eq!(got.points.len(), 1, "case {case}: {got:?}");
         assert_eq!(got.points[0].tangent, Some(true));
@@ -866,7 +883,10 @@ fn tangent_line_to_a_rotated_ellipsoid() {
         // Moved off along the normal: the distance is the offset.
         let gn = dot(&grad, &grad).sqrt();
         let off = 0.01;
-        let moved = RefCurve { pts: line.pts.iter().map(|q| [q[0] + off * grad[0] / gn, q[1] + off * grad[1] / gn, q[2] + off * grad[2] / gn]).collect(), w: vec![1.0; 4] };
+        let moved = RefCurve {
+            pts: line.pts.iter().map(|q| [q[0] + off * grad[0] / gn, q[1] + off * grad[1] / gn, q[2] + off * grad[2] / gn]).collect(),
+            w: vec![1.0; 4],
+        };
         let got = intersection_curve_ellipsoid(&moved.curve(3), &e, &opts(), &mut QueryStats::default()).unwrap();
         assert!(!got.intersects);
         let d = distance_curve_ellipsoid(&moved.curve(3), &e, &opts(), &mut QueryStats::default()).unwrap();
@@ -1010,7 +1030,8 @@ fn distance_to_a_rotated_ellipsoid_3d() {
         }
         let obj = |p: &[f64]| dist(&rc.eval(p[0].clamp(0.0, 1.0)), &surf(p[1], p[2]));
         let p0 = best.1.clone();
-        let simplex = vec![p0.clone(), vec![p0[0] + 0.005, p0[1], p0[2]], vec![p0[0], p0[1] + 0.02, p0[2]], vec![p0[0], p0[1], p0[2] + 0.02]];
+        let simplex =
+            vec![p0.clone(), vec![p0[0] + 0.005, p0[1], p0[2]], vec![p0[0], p0[1] + 0.02, p0[2]], vec![p0[0], p0[1], p0[2] + 0.02]];
         let (_, want) = nelder_mead(simplex, &obj, 800);
         assert!((d.distance - want).abs() < 1e-7, "case {case}: {} vs {want}", d.distance);
         assert!(d.distance <= want + 1e-9, "case {case}: not the minimum");

@@ -212,7 +212,11 @@ impl Bernstein2 {
     pub fn v_envelope(&self) -> (Vec<f64>, Vec<f64>) {
         let nv = self.degree_v + 1;
         (0..nv)
-            .map(|j| (0..=self.degree_u).map(|i| self.coeffs[i * nv + j]).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x))))
+            .map(|j| {
+                (0..=self.degree_u)
+                    .map(|i| self.coeffs[i * nv + j])
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)))
+            })
             .unzip()
     }
 }

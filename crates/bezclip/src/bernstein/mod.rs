@@ -268,6 +268,18 @@ impl Bernstein {
         lo > 0.0 || hi < 0.0
     }
 
+    /// A coefficientwise bound of |p'| for a p with nonnegative coefficients
+    /// (n·max of neighbouring coefficients), at degree n - 1; used to carry
+    /// roundoff bounds through a derivative.
+    pub fn derivative_bound(&self) -> Bernstein {
+        let n = self.degree();
+        if n == 0 {
+            return Bernstein::constant(0.0, 0);
+        }
+        let nf = n as f64;
+        Bernstein { coeffs: self.coeffs.windows(2).map(|w| nf * w[0].abs().max(w[1].abs())).collect() }
+    }
+
     /// The power-basis coefficients a_0..a_n with p(t) = Σ a_i t^i (for tests
     /// and references; ill-conditioned at high degree).
     pub fn to_power_basis(&self) -> Vec<f64> {

@@ -27,7 +27,9 @@
 //!
 //! A polynomial within the value tolerance of zero on all of \[0, 1\] is
 //! reported as one zero interval (a curve lying on a circle), never as a
-//! swarm of points.
+//! swarm of points. Inside \[0, 1\] the solver resolves the structure
+//! instead (a polynomial has finitely many sign changes), and zeros between
+//! which |p| stays within tolerance are merged into one.
 //!
 //! # Limits
 //! Iteration caps are the named constants below; reaching one is a
@@ -56,10 +58,6 @@ pub const MAX_CONVERGE_STEPS: usize = 1 << 8;
 /// Roundoff allowance (a de Casteljau evaluation errs by about n ulps of max|c|): values below `ROUNDOFF_ULPS · ε · (n+1) · max|c|`
 /// cannot be told from zero.
 pub const ROUNDOFF_ULPS: f64 = 2.0;
-
-/// A piece that stays within the value tolerance over at least this much of
-/// the parameter (and is neither monotone nor convex) is a touching stretch.
-pub const STRETCH_MIN_WIDTH: f64 = 1.0 / (1u64 << 20) as f64;
 
 /// Tolerances of a solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -231,14 +229,24 @@ pub fn find_roots(p: &Bernstein, opts: &RootOptions, stats: &mut SolveStats) -> 
 ///
 /// # Panics
 /// If the envelope's degree differs from p's.
-pub fn find_roots_with_envelope(p: &Bernstein, envelope: &Bernstein, opts: &RootOptions, stats: &mut SolveStats) -> Result<Roots, SolveError> {
+pub fn find_roots_with_envelope(
+    p: &Bernstein,
+    envelope: &Bernstein,
+    opts: &RootOptions,
+    stats: &mut SolveStats,
+) -> Result<Roots, SolveError> {
     assert_eq!(p.degree(), envelope.degree(), "the envelope must have the degree of the polynomial");
     solve(p, Some(envelope), opts, stats)
 }
 
 fn solve(p: &Bernstein, envelope: Option<&Bernstein>, opts: &RootOptions, stats: &mut SolveStats) -> Result<Roots, SolveError> {
     let mut out = Roots::default();
-    let top = Piece { c: Coeffs::from_slice(p.coeffs()), e: envelope.map(|e| Coeffs::from_slice(e.coeffs())).unwrap_or_default(), a: 0.0, b: 1.0 };
+    let top = Piece {
+        c: Coeffs::from_slice(p.coeffs()),
+        e: envelope.map(|e| Coeffs::from_slice(e.coeffs())).unwrap_or_default(),
+        a: 0.0,
+        b: 1.0,
+    };
     if within_tolerance(&top, opts) {
         out.zero_intervals.push([0.0, 1.0]);
         return Ok(out);
@@ -270,10 +278,6 @@ fn solve(p: &Bernstein, envelope: Option<&Bernstein>, opts: &RootOptions, stats:
         let width = piece.b - piece.a;
         if width <= opts.param_tol {
             tiny_piece(&piece, opts, &tol, &mut out);
-            continue;
-        }
-        if width >= STRETCH_MIN_WIDTH && within_tolerance(&piece, opts) {
-            out.zero_intervals.push([piece.a, piece.b]);
             continue;
         }
         stats.clips += 1;
@@ -349,7 +353,13 @@ fn split_piece(piece: &Piece, s: f64) -> (Piece, Piece) {
     (left, right)
 }
 
-fn monotone_piece(piece: &Piece, opts: &RootOptions, tol: &PieceTolerance, stats: &mut SolveStats, out: &mut Roots) -> Result<(), SolveError> {
+fn monotone_piece(
+    piece: &Piece,
+    opts: &RootOptions,
+    tol: &PieceTolerance,
+    stats: &mut SolveStats,
+    out: &mut Roots,
+) -> Result<(), SolveError> {
     let c0 = piece.c[0];
     let cn = piece.c[piece.c.len() - 1];
     if c0 == 0.0 && cn == 0.0 {
@@ -520,7 +530,13 @@ fn finish(out: &mut Roots, p: &Bernstein, envelope: Option<&Bernstein>, opts: &R
             let left = if i == 0 { 0.0 } else { 0.5 * (merged[i - 1].t + merged[i].t) };
             let right = if j + 1 == merged.len() { 1.0 } else { 0.5 * (merged[j].t + merged[j + 1].t) };
             let crossing = p.eval(left) * p.eval(right) < 0.0;
-            clustered.push(Root { t: 0.5 * (merged[i].t + merged[j].t), tangent: !crossing });
+            // Report the cluster where it crosses, if one of its zeros is a
+            // crossing (its location is sharp); else at its middle.
+            let t = match merged[i..=j].iter().find(|r| !r.tangent) {
+                Some(r) if crossing => r.t,
+                _ => 0.5 * (merged[i].t + merged[j].t),
+            };
+            clustered.push(Root { t, tangent: !crossing });
         }
         i = j + 1;
     }

@@ -13,7 +13,7 @@
 //! instead of 3n-1).
 
 use crate::bernstein::rational::quotient_rule_numerator;
-use crate::bernstein::Bernstein;
+use crate::bernstein::{abs_coeffs, Bernstein};
 use crate::math::Vec3;
 
 /// A rational Bézier curve in 2D or 3D (2D curves have a zero z).
@@ -26,6 +26,9 @@ pub struct RationalBezierCurve {
     w: Bernstein,
     /// Hodograph numerators X_c'W - X_cW' (P' = these / W²).
     hodograph: [Bernstein; 3],
+    /// Coefficientwise bounds |X_c'|·|W| + |X_c|·|W'| of the terms of the
+    /// hodograph numerators: the scale of their roundoff.
+    hodograph_abs: [Bernstein; 3],
 }
 
 impl RationalBezierCurve {
@@ -61,12 +64,17 @@ impl RationalBezierCurve {
     /// From homogeneous numerators and weight polynomial (same degree, or W of
     /// degree 0).
     pub fn from_homogeneous(x: [Bernstein; 3], w: Bernstein, dim: usize) -> Self {
-        let hodograph = [
-            quotient_rule_numerator(&x[0], &w),
-            quotient_rule_numerator(&x[1], &w),
-            quotient_rule_numerator(&x[2], &w),
-        ];
-        Self { dim, x, w, hodograph }
+        let hodograph = [quotient_rule_numerator(&x[0], &w), quotient_rule_numerator(&x[1], &w), quotient_rule_numerator(&x[2], &w)];
+        let term_bound = |xc: &Bernstein| {
+            let dx = abs_coeffs(&xc.derivative());
+            if w.degree() == 0 {
+                dx.scale(w.coeffs()[0].abs())
+            } else {
+                dx.mul(&abs_coeffs(&w)).add(&abs_coeffs(xc).mul(&abs_coeffs(&w.derivative())))
+            }
+        };
+        let hodograph_abs = [term_bound(&x[0]), term_bound(&x[1]), term_bound(&x[2])];
+        Self { dim, x, w, hodograph, hodograph_abs }
     }
 
     /// 2 or 3.
@@ -97,6 +105,12 @@ impl RationalBezierCurve {
     /// Hodograph numerators X_c'W - X_cW' (P'(t) = these / W(t)²).
     pub fn hodograph_numerators(&self) -> &[Bernstein; 3] {
         &self.hodograph
+    }
+
+    /// Coefficientwise bounds of the terms of the hodograph numerators
+    /// (|X_c'|·|W| + |X_c|·|W'|), for roundoff envelopes.
+    pub fn hodograph_term_bounds(&self) -> &[Bernstein; 3] {
+        &self.hodograph_abs
     }
 
     /// The control points P_k (homogeneous numerators divided by weights).
@@ -177,6 +191,13 @@ impl RationalBezierCurve {
     /// Y_c = X_c - q_c W: the numerators of P(t) - q.
     pub fn offset_numerators(&self, q: &Vec3) -> [Bernstein; 3] {
         [self.x[0].add_scaled(&self.w, -q[0]), self.x[1].add_scaled(&self.w, -q[1]), self.x[2].add_scaled(&self.w, -q[2])]
+    }
+
+    /// Coefficientwise bounds |X_c| + |q_c|·W of the terms of Y_c (for
+    /// roundoff envelopes: Y_c cancels where the curve passes near q).
+    pub fn offset_term_bounds(&self, q: &Vec3) -> [Bernstein; 3] {
+        let b = |c: usize| abs_coeffs(&self.x[c]).add_scaled(&self.w, q[c].abs());
+        [b(0), b(1), b(2)]
     }
 }
 

@@ -102,7 +102,9 @@ fn route(op: Op, a: &Shape, b: &Shape, opts: &QueryOptions, stats: &mut QuerySta
         (Op::Distance, S::Curve(c), S::Point(p)) => go!(Distance, distance_curve_point::distance_curve_point(c, &p.at, opts, stats)),
         (Op::Extrema, S::Curve(c), S::Point(p)) => go!(Extrema, extrema_curve_point::extrema_curve_point(c, &p.at, opts, stats)),
         (Op::Touches, S::Curve(c), S::Sphere(s)) => quick!(touches_curve_sphere::touches_curve_sphere(c, s, opts)),
-        (Op::Intersect, S::Curve(c), S::Sphere(s)) => go!(Intersect, intersection_curve_sphere::intersection_curve_sphere(c, s, opts, stats)),
+        (Op::Intersect, S::Curve(c), S::Sphere(s)) => {
+            go!(Intersect, intersection_curve_sphere::intersection_curve_sphere(c, s, opts, stats))
+        }
         (Op::Distance, S::Curve(c), S::Sphere(s)) => go!(Distance, distance_curve_sphere::distance_curve_sphere(c, s, opts, stats)),
         (Op::Extrema, S::Curve(c), S::Plane(p)) => go!(Extrema, extrema_curve_plane::extrema_curve_plane(c, p, opts, stats)),
         (Op::Intersect, S::Curve(c), S::Plane(p)) => go!(Intersect, intersection_curve_plane::intersection_curve_plane(c, p, opts, stats)),
@@ -110,14 +112,24 @@ fn route(op: Op, a: &Shape, b: &Shape, opts: &QueryOptions, stats: &mut QuerySta
         (Op::Extrema, S::Curve(c), S::Line(l)) => go!(Extrema, extrema_curve_line::extrema_curve_line(c, l, opts, stats)),
         (Op::Intersect, S::Curve(c), S::Line(l)) => go!(Intersect, intersection_curve_line::intersection_curve_line(c, l, opts, stats)),
         (Op::Distance, S::Curve(c), S::Line(l)) => go!(Distance, distance_curve_line::distance_curve_line(c, l, opts, stats)),
-        (Op::Intersect, S::Curve(c), S::Segment(l)) => go!(Intersect, intersection_curve_line::intersection_curve_segment(c, l, opts, stats)),
+        (Op::Intersect, S::Curve(c), S::Segment(l)) => {
+            go!(Intersect, intersection_curve_line::intersection_curve_segment(c, l, opts, stats))
+        }
         (Op::Distance, S::Curve(c), S::Segment(l)) => go!(Distance, distance_curve_line::distance_curve_segment(c, l, opts, stats)),
         (Op::Touches, S::Curve(c), S::Ellipsoid(e)) => quick!(touches_curve_ellipsoid::touches_curve_ellipsoid(c, e, opts)),
-        (Op::Intersect, S::Curve(c), S::Ellipsoid(e)) => go!(Intersect, intersection_curve_ellipsoid::intersection_curve_ellipsoid(c, e, opts, stats)),
-        (Op::Distance, S::Curve(c), S::Ellipsoid(e)) => go!(Distance, distance_curve_ellipsoid::distance_curve_ellipsoid(c, e, opts, stats)),
+        (Op::Intersect, S::Curve(c), S::Ellipsoid(e)) => {
+            go!(Intersect, intersection_curve_ellipsoid::intersection_curve_ellipsoid(c, e, opts, stats))
+        }
+        (Op::Distance, S::Curve(c), S::Ellipsoid(e)) => {
+            go!(Distance, distance_curve_ellipsoid::distance_curve_ellipsoid(c, e, opts, stats))
+        }
         (Op::Touches, S::Curve(c), S::Metaballs(m)) => quick!(touches_curve_metaballs::touches_curve_metaballs(c, m, opts)),
-        (Op::Intersect, S::Curve(c), S::Metaballs(m)) => go!(Intersect, intersection_curve_metaballs::intersection_curve_metaballs(c, m, opts, stats)),
-        (Op::Distance, S::Curve(c), S::Metaballs(m)) => go!(Distance, distance_curve_metaballs::distance_curve_metaballs(c, m, opts, stats)),
+        (Op::Intersect, S::Curve(c), S::Metaballs(m)) => {
+            go!(Intersect, intersection_curve_metaballs::intersection_curve_metaballs(c, m, opts, stats))
+        }
+        (Op::Distance, S::Curve(c), S::Metaballs(m)) => {
+            go!(Distance, distance_curve_metaballs::distance_curve_metaballs(c, m, opts, stats))
+        }
         _ => {}
     }
     Err(QueryError::Unsupported { op: op.as_str().into(), a: a.type_name().into(), b: b.type_name().into() })

@@ -202,7 +202,15 @@ impl<O: SolidOracle> Search<'_, O> {
     /// at the ends (warm from `near`); when the slope changes sign from - to +, the
     /// Illinois (modified regula falsi) method on φ' with warm probes, down
     /// to `ptol`, then a full probe at the result.
-    fn local_minimize(&mut self, piece: usize, lo: f64, hi: f64, near: Option<&Probe>, ptol: f64, stats: &mut QueryStats) -> Result<(), QueryError> {
+    fn local_minimize(
+        &mut self,
+        piece: usize,
+        lo: f64,
+        hi: f64,
+        near: Option<&Probe>,
+        ptol: f64,
+        stats: &mut QueryStats,
+    ) -> Result<(), QueryError> {
         let (_, pa) = self.sample(piece, lo, near, stats)?;
         let (_, pb) = self.sample(piece, hi, near, stats)?;
         let (Some(mut pa), Some(mut pb)) = (pa, pb) else { return Ok(()) };
@@ -263,11 +271,21 @@ impl<O: SolidOracle> Search<'_, O> {
 /// over the pieces' parameters (see the module docs), then a local
 /// minimization around every local minimum among the sub-intervals left as
 /// leaves (only where the lower bound did not converge).
-pub(crate) fn curve_solid_distance<O: SolidOracle>(curve: &Curve, oracle: &O, opts: &QueryOptions, stats: &mut QueryStats, limits: SearchLimits) -> Result<Closest, QueryError> {
+pub(crate) fn curve_solid_distance<O: SolidOracle>(
+    curve: &Curve,
+    oracle: &O,
+    opts: &QueryOptions,
+    stats: &mut QueryStats,
+    limits: SearchLimits,
+) -> Result<Closest, QueryError> {
     let tol = opts.tolerance;
     let margin = 0.5 * tol;
     let start = curve.domain().0;
-    let mut search = Search { curve, oracle, best: Closest { distance: f64::INFINITY, t: start, point: curve.eval(start), foot: [0.0; 3], proved: false } };
+    let mut search = Search {
+        curve,
+        oracle,
+        best: Closest { distance: f64::INFINITY, t: start, point: curve.eval(start), foot: [0.0; 3], proved: false },
+    };
     let mut heap: BinaryHeap<Node> = BinaryHeap::new();
     let mut leaves: Vec<(Node, f64)> = Vec::new();
     let mut examined = 0usize;
@@ -301,7 +319,9 @@ pub(crate) fn curve_solid_distance<O: SolidOracle>(curve: &Curve, oracle: &O, op
             let lb = oracle.lower_bound(&sub, &mid, pr.as_ref());
             let mid_value = pr.map_or(f64::INFINITY, |p| p.distance);
             let depth = node.depth + 1;
-            let stalled = limits.stall.is_some_and(|from| depth >= from && oracle.point_lower_bound(&mid, pr.as_ref()) < search.best.distance - margin);
+            let stalled = limits
+                .stall
+                .is_some_and(|from| depth >= from && oracle.point_lower_bound(&mid, pr.as_ref()) < search.best.distance - margin);
             if lb < search.best.distance - margin {
                 heap.push(Node { lb, piece: node.piece, a, b, depth, mid_value, stalled, probe: pr });
             }
@@ -439,7 +459,12 @@ pub(crate) fn first_contact_place(curve: &Curve, inter: &IntersectResult) -> Pla
 /// `distance` between a curve and a solid ellipsoid: 0 when the curve
 /// enters or touches it, else the exact minimum of the point–ellipsoid
 /// distance over the curve, proven to within the tolerance.
-pub fn distance_curve_ellipsoid(curve: &Curve, ellipsoid: &Ellipsoid, opts: &QueryOptions, stats: &mut QueryStats) -> Result<DistanceResult, QueryError> {
+pub fn distance_curve_ellipsoid(
+    curve: &Curve,
+    ellipsoid: &Ellipsoid,
+    opts: &QueryOptions,
+    stats: &mut QueryStats,
+) -> Result<DistanceResult, QueryError> {
     let inter = intersection_curve_ellipsoid(curve, ellipsoid, opts, stats)?;
     if inter.intersects {
         let a = first_contact_place(curve, &inter);

@@ -28,7 +28,12 @@ fn closest_on_segment(seg: &Segment, x: &Vec3) -> Vec3 {
 }
 
 /// `distance` between a curve and a segment.
-pub fn distance_curve_segment(curve: &Curve, seg: &Segment, opts: &QueryOptions, stats: &mut QueryStats) -> Result<DistanceResult, QueryError> {
+pub fn distance_curve_segment(
+    curve: &Curve,
+    seg: &Segment,
+    opts: &QueryOptions,
+    stats: &mut QueryStats,
+) -> Result<DistanceResult, QueryError> {
     let hits = intersection_curve_segment(curve, seg, opts, stats)?;
     if let Some(first) = hits.points.into_iter().next() {
         let mut a = first;

@@ -333,7 +333,8 @@ impl SolidOracle for MetaballOracle<'_> {
     }
 
     fn point_lower_bound(&self, x: &Vec3, _probe: Option<&Probe>) -> f64 {
-        let near: Vec<(f64, f64, f64)> = self.mb.balls.iter().filter(|b| b.strength > 0.0).map(|b| (math::dist(x, &b.center), b.radius, b.strength)).collect();
+        let near: Vec<(f64, f64, f64)> =
+            self.mb.balls.iter().filter(|b| b.strength > 0.0).map(|b| (math::dist(x, &b.center), b.radius, b.strength)).collect();
         field_gap_bound(&near, self.mb.threshold)
     }
 }
@@ -368,7 +369,12 @@ fn field_gap_bound(near: &[(f64, f64, f64)], t: f64) -> f64 {
 /// `distance` between a curve and metaballs (module docs): 0 when the curve
 /// enters or touches the solid; +∞ with no closest pair when the solid is
 /// empty.
-pub fn distance_curve_metaballs(curve: &Curve, metaballs: &Metaballs, opts: &QueryOptions, stats: &mut QueryStats) -> Result<DistanceResult, QueryError> {
+pub fn distance_curve_metaballs(
+    curve: &Curve,
+    metaballs: &Metaballs,
+    opts: &QueryOptions,
+    stats: &mut QueryStats,
+) -> Result<DistanceResult, QueryError> {
     let t = metaballs.threshold;
     let empty = DistanceResult { distance: f64::INFINITY, intersects: false, closest: None, signed_distance: None };
     if t > 0.0 && positive_strength(metaballs, 0..metaballs.balls.len()) < t {

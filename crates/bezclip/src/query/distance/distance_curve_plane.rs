@@ -11,7 +11,12 @@ use crate::query::{DistanceResult, Place, QueryError, QueryOptions, QueryStats};
 use crate::shape::Plane;
 
 /// `distance` between a curve and a plane (or any flat).
-pub fn distance_curve_plane(curve: &Curve, plane: &Plane, opts: &QueryOptions, stats: &mut QueryStats) -> Result<DistanceResult, QueryError> {
+pub fn distance_curve_plane(
+    curve: &Curve,
+    plane: &Plane,
+    opts: &QueryOptions,
+    stats: &mut QueryStats,
+) -> Result<DistanceResult, QueryError> {
     distance_curve_flat(curve, &Flat::Hyperplane { normal: plane.unit_normal(), origin: plane.origin }, opts, stats)
 }
 

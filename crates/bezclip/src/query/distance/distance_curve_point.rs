@@ -14,11 +14,7 @@ use crate::query::{DistanceResult, Place, QueryError, QueryOptions, QueryStats};
 /// The closest place on the curve to q and its distance.
 pub(crate) fn closest_on_curve(curve: &Curve, q: &Vec3, opts: &QueryOptions, stats: &mut QueryStats) -> Result<Candidate, QueryError> {
     let (stationary, ends) = stationary_points(curve, q, true, opts, stats)?;
-    let best = stationary
-        .into_iter()
-        .chain(ends)
-        .min_by(|a, b| a.distance.total_cmp(&b.distance))
-        .expect("a curve has end points");
+    let best = stationary.into_iter().chain(ends).min_by(|a, b| a.distance.total_cmp(&b.distance)).expect("a curve has end points");
     let mut place = best.place;
     place.kind = None;
     place.param_interval = None;

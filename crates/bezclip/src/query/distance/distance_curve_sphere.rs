@@ -12,11 +12,20 @@ use crate::query::{DistanceResult, Place, QueryError, QueryOptions, QueryStats};
 use crate::shape::Sphere;
 
 /// `distance` between a curve and a ball, with `signed_distance`.
-pub fn distance_curve_sphere(curve: &Curve, sphere: &Sphere, opts: &QueryOptions, stats: &mut QueryStats) -> Result<DistanceResult, QueryError> {
+pub fn distance_curve_sphere(
+    curve: &Curve,
+    sphere: &Sphere,
+    opts: &QueryOptions,
+    stats: &mut QueryStats,
+) -> Result<DistanceResult, QueryError> {
     let best = closest_on_curve(curve, &sphere.center, opts, stats)?;
     let signed = best.distance - sphere.radius;
     let dir = math::sub(&best.place.point, &sphere.center);
     let len = math::norm(&dir);
-    let on_sphere = if len > 0.0 { math::add_scaled(&sphere.center, &dir, sphere.radius / len) } else { math::add_scaled(&sphere.center, &[1.0, 0.0, 0.0], sphere.radius) };
+    let on_sphere = if len > 0.0 {
+        math::add_scaled(&sphere.center, &dir, sphere.radius / len)
+    } else {
+        math::add_scaled(&sphere.center, &[1.0, 0.0, 0.0], sphere.radius)
+    };
     Ok(result_from_gap(signed.max(0.0), best.place, Place::at(on_sphere), opts, Some(signed)))
 }

@@ -18,7 +18,7 @@
 use crate::bernstein::dot;
 use crate::curve::Curve;
 use crate::math::{self, Vec3};
-use crate::query::curve_roots::{curve_breakpoints, zeros_on_curve};
+use crate::query::curve_roots::{curve_breakpoints, dot_roundoff_envelope, zeros_on_curve};
 use crate::query::{ExtremaResult, ExtremumKind, Place, QueryError, QueryOptions, QueryStats};
 
 /// A stationary point or end point of the distance, with its distance.
@@ -40,9 +40,12 @@ pub(crate) fn stationary_points(
     stats: &mut QueryStats,
 ) -> Result<(Vec<Candidate>, Vec<Candidate>), QueryError> {
     let (zeros, stretches) = zeros_on_curve(curve, opts.tolerance, minima_only, stats, |piece| {
+        let d = piece.dim();
         let y = piece.offset_numerators(q);
-        let poly = dot(&y[..piece.dim()], &piece.hodograph_numerators()[..piece.dim()]);
-        (poly, 0.0)
+        let poly = dot(&y[..d], &piece.hodograph_numerators()[..d]);
+        let yb = piece.offset_term_bounds(q);
+        let envelope = dot_roundoff_envelope(&y[..d], &yb[..d], &piece.hodograph_numerators()[..d], &piece.hodograph_term_bounds()[..d]);
+        (poly, envelope)
     })?;
     let mut stationary = Vec::with_capacity(zeros.len() + stretches.len());
     for z in &zeros {
@@ -60,7 +63,10 @@ pub(crate) fn stationary_points(
         place.kind = Some(ExtremumKind::Saddle);
         stationary.push(Candidate { distance: math::dist(&p, q), place });
     }
-    let ends = curve_breakpoints(curve).into_iter().map(|(t, p)| Candidate { distance: math::dist(&p, q), place: Place::on_curve(t, p) }).collect();
+    let ends = curve_breakpoints(curve)
+        .into_iter()
+        .map(|(t, p)| Candidate { distance: math::dist(&p, q), place: Place::on_curve(t, p) })
+        .collect();
     Ok((stationary, ends))
 }
 

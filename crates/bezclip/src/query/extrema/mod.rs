@@ -1,4 +1,4 @@
 //! `extrema` kernels.
-pub mod extrema_curve_point;
 pub mod extrema_curve_line;
 pub mod extrema_curve_plane;
+pub mod extrema_curve_point;

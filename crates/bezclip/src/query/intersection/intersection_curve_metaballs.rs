@@ -43,13 +43,17 @@
 
 use crate::bernstein::compose::compose_homogeneous;
 use crate::bernstein::Bernstein;
-use crate::clip::{find_roots, RootOptions};
+use crate::clip::{find_roots_with_envelope, RootOptions};
 use crate::curve::{Curve, RationalBezierCurve};
 use crate::query::curve_roots::CurveZero;
 use crate::query::intersection::intersection_curve_sphere::assemble_crossings;
-use crate::query::touches::touches_curve_metaballs::{field_profile, first_order_gap, piece_may_meet, positive_strength, PieceBalls, FIELD_SLOPE_BOUND};
+use crate::query::touches::touches_curve_metaballs::{
+    field_profile, first_order_gap, piece_may_meet, positive_strength, PieceBalls, FIELD_SLOPE_BOUND,
+};
+use crate::query::touches::touches_curve_sphere::sphere_test_envelope;
 use crate::query::{IntersectResult, QueryError, QueryOptions, QueryStats};
 use crate::shape::Metaballs;
+use crate::shape::Sphere;
 
 /// A zero in one piece's local parameter.
 #[derive(Clone, Copy, Debug)]
@@ -61,7 +65,12 @@ struct LocalZero {
 /// The zeros of F - T along the curve (curve parameters) and the stretches
 /// where F = T within tolerance, by support intervals and one composed
 /// polynomial per elementary interval (module docs).
-pub(crate) fn metaball_zeros(curve: &Curve, mb: &Metaballs, tol: f64, stats: &mut QueryStats) -> Result<(Vec<CurveZero>, Vec<[f64; 2]>), QueryError> {
+pub(crate) fn metaball_zeros(
+    curve: &Curve,
+    mb: &Metaballs,
+    tol: f64,
+    stats: &mut QueryStats,
+) -> Result<(Vec<CurveZero>, Vec<[f64; 2]>), QueryError> {
     let mut zeros: Vec<CurveZero> = Vec::new();
     let mut stretches: Vec<[f64; 2]> = Vec::new();
     let f = field_profile();
@@ -117,9 +126,9 @@ fn piece_zeros(
         if hi < 0.0 {
             continue;
         }
-        let r = mb.balls[i].radius;
-        let vt = 2.0 * r * tol * crate::query::curve_roots::min_weight_squared(piece);
-        let roots = find_roots(n, &RootOptions::new(ptol, vt), stats)?;
+        let support = Sphere { center: mb.balls[i].center, radius: mb.balls[i].radius };
+        let envelope = sphere_test_envelope(piece, &support, tol);
+        let roots = find_roots_with_envelope(n, &envelope.elevate_to(n.degree()), &RootOptions::new(ptol, 0.0), stats)?;
         cuts.extend(roots.roots.iter().map(|z| z.t));
         for iv in roots.zero_intervals {
             cuts.push(iv[0]);
@@ -160,10 +169,10 @@ fn piece_zeros(
             g = g.add_scaled(&compose_homogeneous(f, &u, &v), ball.strength);
             slope += ball.strength.abs() * FIELD_SLOPE_BOUND / ball.radius;
         }
-        let (w2_min, _) = w2.bounds();
-        let vt = tol * slope * w2_min * w2_min * w2_min;
+        // |F - T| <= slope·tol on the surface's tol-neighbourhood, times W⁶.
+        let envelope = w6.scale(tol * slope).elevate_to(g.degree());
         let width = b - a;
-        let roots = find_roots(&g, &RootOptions::new(ptol / width, vt), stats)?;
+        let roots = find_roots_with_envelope(&g, &envelope, &RootOptions::new(ptol / width, 0.0), stats)?;
         zeros.extend(roots.roots.iter().map(|r| LocalZero { s: a + r.t * width, tangent: r.tangent }));
         stretches.extend(roots.zero_intervals.iter().map(|iv| [a + iv[0] * width, a + iv[1] * width]));
     }
@@ -206,7 +215,12 @@ fn piece_zeros(
 /// `intersect` of a curve with metaballs: the crossing and touching points
 /// of the iso-surface F = T (sorted by parameter) and the intervals inside
 /// the solid F >= T.
-pub fn intersection_curve_metaballs(curve: &Curve, metaballs: &Metaballs, opts: &QueryOptions, stats: &mut QueryStats) -> Result<IntersectResult, QueryError> {
+pub fn intersection_curve_metaballs(
+    curve: &Curve,
+    metaballs: &Metaballs,
+    opts: &QueryOptions,
+    stats: &mut QueryStats,
+) -> Result<IntersectResult, QueryError> {
     let (zeros, stretches) = metaball_zeros(curve, metaballs, opts.tolerance, stats)?;
     let inside_at = |t: f64| metaballs.field(&curve.eval(t)) >= metaballs.threshold;
     Ok(assemble_crossings(curve, &zeros, &stretches, inside_at))

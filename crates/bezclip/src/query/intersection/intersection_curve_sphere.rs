@@ -11,17 +11,21 @@
 //! along that stretch.
 
 use crate::curve::Curve;
-use crate::query::curve_roots::{min_weight_squared, zeros_on_curve, CurveZero};
-use crate::query::touches::touches_curve_sphere::sphere_test_numerator;
+use crate::query::curve_roots::{zeros_on_curve, CurveZero};
+use crate::query::touches::touches_curve_sphere::{sphere_test_envelope, sphere_test_numerator};
 use crate::query::{IntersectResult, Place, QueryError, QueryOptions, QueryStats};
 use crate::shape::Sphere;
 
 /// `intersect` of a curve with a ball.
-pub fn intersection_curve_sphere(curve: &Curve, sphere: &Sphere, opts: &QueryOptions, stats: &mut QueryStats) -> Result<IntersectResult, QueryError> {
+pub fn intersection_curve_sphere(
+    curve: &Curve,
+    sphere: &Sphere,
+    opts: &QueryOptions,
+    stats: &mut QueryStats,
+) -> Result<IntersectResult, QueryError> {
     let r = sphere.radius;
     let (zeros, stretches) = zeros_on_curve(curve, opts.tolerance, false, stats, |piece| {
-        let vt = 2.0 * r * opts.tolerance * min_weight_squared(piece);
-        (sphere_test_numerator(piece, sphere), vt)
+        (sphere_test_numerator(piece, sphere), sphere_test_envelope(piece, sphere, opts.tolerance))
     })?;
     let inside_at = |t: f64| {
         let p = curve.eval(t);
@@ -32,7 +36,12 @@ pub fn intersection_curve_sphere(curve: &Curve, sphere: &Sphere, opts: &QueryOpt
 
 /// Points and inside intervals from the zeros of a function that is negative
 /// inside the solid. `inside_at(t)` tells the side between zeros.
-pub(crate) fn assemble_crossings(curve: &Curve, zeros: &[CurveZero], stretches: &[[f64; 2]], inside_at: impl Fn(f64) -> bool) -> IntersectResult {
+pub(crate) fn assemble_crossings(
+    curve: &Curve,
+    zeros: &[CurveZero],
+    stretches: &[[f64; 2]],
+    inside_at: impl Fn(f64) -> bool,
+) -> IntersectResult {
     let points: Vec<Place> = zeros
         .iter()
         .map(|z| {

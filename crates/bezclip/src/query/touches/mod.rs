@@ -1,4 +1,4 @@
 //! `touches` kernels.
-pub mod touches_curve_sphere;
-pub mod touches_curve_metaballs;
 pub mod touches_curve_ellipsoid;
+pub mod touches_curve_metaballs;
+pub mod touches_curve_sphere;

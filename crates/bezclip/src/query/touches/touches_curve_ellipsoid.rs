@@ -101,11 +101,7 @@ pub(crate) fn map_piece_to_unit_frame(piece: &RationalBezierCurve, e: &Ellipsoid
 /// same parameters).
 pub(crate) fn map_curve_to_unit_frame(curve: &Curve, e: &Ellipsoid) -> Curve {
     Curve {
-        pieces: curve
-            .pieces
-            .iter()
-            .map(|p| CurvePiece { bezier: map_piece_to_unit_frame(&p.bezier, e), t0: p.t0, t1: p.t1 })
-            .collect(),
+        pieces: curve.pieces.iter().map(|p| CurvePiece { bezier: map_piece_to_unit_frame(&p.bezier, e), t0: p.t0, t1: p.t1 }).collect(),
     }
 }
 

@@ -235,7 +235,10 @@ mod tests {
     #[test]
     fn derivatives_match_finite_differences() {
         let mb = Metaballs {
-            balls: vec![crate::shape::Ball { center: [0.1, -0.2, 0.3], radius: 1.3, strength: 1.2 }, crate::shape::Ball { center: [0.7, 0.1, 0.0], radius: 0.9, strength: -0.4 }],
+            balls: vec![
+                crate::shape::Ball { center: [0.1, -0.2, 0.3], radius: 1.3, strength: 1.2 },
+                crate::shape::Ball { center: [0.7, 0.1, 0.0], radius: 0.9, strength: -0.4 },
+            ],
             threshold: 0.5,
         };
         let x = [0.4, 0.0, 0.2];

@@ -9,6 +9,7 @@
 use crate::bernstein::{dot, Bernstein};
 use crate::curve::{Curve, RationalBezierCurve};
 use crate::math;
+use crate::query::curve_roots::{dot_roundoff_envelope, roundoff_envelope};
 use crate::query::{QueryOptions, TouchesResult};
 use crate::shape::Sphere;
 
@@ -17,6 +18,19 @@ pub fn sphere_test_numerator(piece: &RationalBezierCurve, sphere: &Sphere) -> Be
     let y = piece.offset_numerators(&sphere.center);
     let d = piece.dim();
     dot(&y[..d], &y[..d]).sub(&piece.weight().square().scale(sphere.radius * sphere.radius))
+}
+
+/// The envelope of [`sphere_test_numerator`] for geometric tolerance `tol`:
+/// 2·R·tol·W² (|P - c| - R within tol) plus the roundoff of forming N_e.
+pub fn sphere_test_envelope(piece: &RationalBezierCurve, sphere: &Sphere, tol: f64) -> Bernstein {
+    let d = piece.dim();
+    let y = piece.offset_numerators(&sphere.center);
+    let yb = piece.offset_term_bounds(&sphere.center);
+    let w2 = piece.weight().square();
+    let squares = dot_roundoff_envelope(&y[..d], &yb[..d], &y[..d], &yb[..d]);
+    let r2 = sphere.radius * sphere.radius;
+    let w2_round = roundoff_envelope(&w2).scale(r2).elevate_to(squares.degree());
+    squares.add(&w2_round).add_scaled(&w2, 2.0 * sphere.radius * tol + tol * tol)
 }
 
 /// `touches`: false proves that no point of the curve is in the ball
