@@ -75,6 +75,9 @@ pub fn clip_to_band(c: &[f64], band: f64) -> Option<(f64, f64)> {
     if c.len() == 1 {
         return if c[0].abs() <= band { Some((0.0, 1.0)) } else { None };
     }
+    if c.len() <= PAIRWISE_MAX {
+        return clip_to_band_pairwise(c, band);
+    }
     // Only the chain that can reach the band matters on each side: when every
     // coefficient is >= -band the upper condition holds everywhere.
     let (lo_c, hi_c) = crate::bernstein::coeff_bounds(c);
@@ -82,8 +85,46 @@ pub fn clip_to_band(c: &[f64], band: f64) -> Option<(f64, f64)> {
     let (b0, b1) = if lo_c >= -band { (0.0, 1.0) } else { sublevel(c, &chain(c, false), -band, false)? };
     let lo = a0.max(b0);
     let hi = a1.min(b1);
+    // The two chains' crossings of one edge may differ by an ulp: touching
+    // intervals are not empty.
+    if lo <= hi + 4.0 * f64::EPSILON {
+        Some((lo.min(hi), lo.max(hi)))
+    } else {
+        None
+    }
+}
+
+/// Up to this many coefficients the band is clipped pairwise (O(n²) short
+/// branch-free loops beat building the chains at these sizes).
+const PAIRWISE_MAX: usize = 16;
+
+/// [`clip_to_band`] by pairs: the hull's part inside the strip |y| <= band is
+/// the convex hull of the control points inside the strip and of the points
+/// where the segments P_iP_j cross y = ±band (every hull edge is such a
+/// segment, and every segment lies in the hull); its x-extent is the
+/// extent of those points.
+fn clip_to_band_pairwise(c: &[f64], band: f64) -> Option<(f64, f64)> {
+    let n = (c.len() - 1) as f64;
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut include = |x: f64| {
+        lo = lo.min(x);
+        hi = hi.max(x);
+    };
+    for (i, &ci) in c.iter().enumerate() {
+        if ci.abs() <= band {
+            include(i as f64);
+        }
+        for (j, &cj) in c.iter().enumerate().skip(i + 1) {
+            // The segment crosses y = band, y = -band, or both.
+            for level in [band, -band] {
+                if (ci - level) * (cj - level) < 0.0 {
+                    include(i as f64 + (ci - level) / (ci - cj) * (j - i) as f64);
+                }
+            }
+        }
+    }
     if lo <= hi {
-        Some((lo, hi))
+        Some(((lo / n).clamp(0.0, 1.0), (hi / n).clamp(0.0, 1.0)))
     } else {
         None
     }
@@ -112,6 +153,37 @@ mod tests {
     fn misses_when_one_signed() {
         assert!(clip_to_band(&[1.0, 0.2, 3.0], 0.0).is_none());
         assert!(clip_to_band(&[1.0, 0.2, 3.0], 0.5).is_some());
+    }
+
+    #[test]
+    fn pairwise_and_chain_clips_agree() {
+        // A small deterministic generator: the two methods on random polygons.
+        let mut seed = 0x9E3779B97F4A7C15u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for case in 0..20000 {
+            let len = 2 + case % 15;
+            let c: Vec<f64> = (0..len).map(|_| next()).collect();
+            let band = if case % 3 == 0 { 0.0 } else { 0.1 * next().abs() };
+            let chains = {
+                let lower = chain(&c, true);
+                let upper = chain(&c, false);
+                match (sublevel(&c, &lower, band, true), sublevel(&c, &upper, -band, false)) {
+                    (Some((a0, a1)), Some((b0, b1))) if a0.max(b0) <= a1.min(b1) + 4.0 * f64::EPSILON => Some((a0.max(b0), a1.min(b1))),
+                    _ => None,
+                }
+            };
+            let pairs = clip_to_band_pairwise(&c, band);
+            match (chains, pairs) {
+                (None, None) => {}
+                (Some(a), Some(b)) => assert!((a.0.min(a.1) - b.0).abs() < 1e-12 && (a.0.max(a.1) - b.1).abs() < 1e-12, "{c:?} {band}: {a:?} vs {b:?}"),
+                (a, b) => panic!("{c:?} {band}: {a:?} vs {b:?}"),
+            }
+        }
     }
 
     #[test]

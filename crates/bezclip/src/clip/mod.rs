@@ -120,6 +120,8 @@ pub struct SolveStats {
     pub subdivisions: u64,
     /// Convex-hull clipping steps.
     pub clips: u64,
+    /// Newton steps polishing a root inside a bracket that clipping proved.
+    pub newton_steps: u64,
 }
 
 impl SolveStats {
@@ -127,6 +129,7 @@ impl SolveStats {
     pub fn absorb(&mut self, other: SolveStats) {
         self.subdivisions += other.subdivisions;
         self.clips += other.clips;
+        self.newton_steps += other.newton_steps;
     }
 }
 
@@ -436,12 +439,25 @@ fn tiny_piece(piece: &Piece, opts: &RootOptions, tol: &PieceTolerance, out: &mut
     }
 }
 
+/// Below this width (a share of the monotone piece) clipping hands over to
+/// Newton's method inside the bracket it has proven.
+pub const NEWTON_SWITCH_WIDTH: f64 = 1.0 / 8.0;
+
+/// Most Newton steps in one polish (each keeps a sign-changing bracket and
+/// falls back to bisection when a step would leave it, so 2^7 steps reach
+/// any f64 width).
+pub const MAX_NEWTON_STEPS: usize = 1 << 7;
+
 /// The zero of a monotone polynomial whose end coefficients differ in sign
 /// (or one is zero), in local \[0, 1\], to within `param_tol`.
 ///
-/// Clips against the axis; a clip that removes less than
-/// [`MIN_CLIP_REDUCTION`] is replaced by a bisection step that keeps the
-/// half with the sign change.
+/// Clips against the axis until the bracket is under
+/// [`NEWTON_SWITCH_WIDTH`] (a clip that removes less than
+/// [`MIN_CLIP_REDUCTION`] is replaced by a bisection that keeps the sign
+/// change); then polishes by Newton's method inside the bracket, a step
+/// that would leave it being replaced by bisection. Both converge
+/// quadratically at a simple root; Newton's step is one de Casteljau pass,
+/// a clip is a hull and a restriction.
 pub fn converge_monotone(c: &[f64], param_tol: f64, stats: &mut SolveStats) -> Result<f64, SolveError> {
     let mut c = Coeffs::from_slice(c);
     let (mut a, mut b) = (0.0f64, 1.0f64);
@@ -458,6 +474,9 @@ pub fn converge_monotone(c: &[f64], param_tol: f64, stats: &mut SolveStats) -> R
         if width <= param_tol || n == 1 {
             let s = c0 / (c0 - cn);
             return Ok(a + s.clamp(0.0, 1.0) * width);
+        }
+        if width <= NEWTON_SWITCH_WIDTH {
+            return polish_newton(&c, a, b, param_tol, stats);
         }
         stats.clips += 1;
         let clipped = hull::clip_to_band(&c, 0.0);
@@ -486,6 +505,64 @@ pub fn converge_monotone(c: &[f64], param_tol: f64, stats: &mut SolveStats) -> R
         }
     }
     Err(SolveError::NoConvergence { lo: a, hi: b })
+}
+
+/// Safeguarded Newton on coefficients `c` of a monotone piece that changes
+/// sign on its local \[0, 1\], which maps to \[a, b\].
+fn polish_newton(c: &[f64], a: f64, b: f64, param_tol: f64, stats: &mut SolveStats) -> Result<f64, SolveError> {
+    let width = b - a;
+    let tol = param_tol / width;
+    let n = c.len() - 1;
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    let lo_negative = c[0] < 0.0;
+    let mut s = (c[0] / (c[0] - c[n])).clamp(0.0, 1.0);
+    for _ in 0..MAX_NEWTON_STEPS {
+        stats.newton_steps += 1;
+        let (f, df) = eval_with_derivative_coeffs(c, s);
+        if f == 0.0 {
+            return Ok(a + s * width);
+        }
+        if (f < 0.0) == lo_negative {
+            lo = s;
+        } else {
+            hi = s;
+        }
+        let mut next = if df != 0.0 { s - f / df } else { f64::NAN };
+        if !(next > lo && next < hi) {
+            next = 0.5 * (lo + hi);
+        }
+        if (next - s).abs() <= tol || hi - lo <= tol {
+            return Ok(a + next * width);
+        }
+        s = next;
+    }
+    Err(SolveError::NoConvergence { lo: a + lo * width, hi: a + hi * width })
+}
+
+/// (p(t), p'(t)) of coefficients `c` by one de Casteljau pass.
+fn eval_with_derivative_coeffs(c: &[f64], t: f64) -> (f64, f64) {
+    let n = c.len() - 1;
+    if n == 0 {
+        return (c[0], 0.0);
+    }
+    let s = 1.0 - t;
+    if c.len() <= 16 {
+        let mut b = [0.0f64; 16];
+        b[..n + 1].copy_from_slice(c);
+        for m in (2..n + 1).rev() {
+            for k in 0..m {
+                b[k & 15] = s * b[k & 15] + t * b[(k + 1) & 15];
+            }
+        }
+        return (s * b[0] + t * b[1], n as f64 * (b[1] - b[0]));
+    }
+    let mut b: Coeffs = Coeffs::from_slice(c);
+    for m in (2..n + 1).rev() {
+        for k in 0..m {
+            b[k] = s * b[k] + t * b[k + 1];
+        }
+    }
+    (s * b[0] + t * b[1], n as f64 * (b[1] - b[0]))
 }
 
 /// Sorts, merges zeros found twice, and merges clusters: consecutive zeros

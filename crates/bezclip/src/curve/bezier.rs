@@ -29,6 +29,11 @@ pub struct RationalBezierCurve {
     /// Coefficientwise bounds |X_c'|·|W| + |X_c|·|W'| of the terms of the
     /// hodograph numerators: the scale of their roundoff.
     hodograph_abs: [Bernstein; 3],
+    /// The tangency condition split by the query point (see
+    /// [`RationalBezierCurve::tangency_numerator`]): Σ_c X_c H_c and W·H_c.
+    tangency: (Bernstein, [Bernstein; 3]),
+    /// An upper bound of |P'| on \[0, 1\] (see [`RationalBezierCurve::speed_bound`]).
+    speed_bound: f64,
 }
 
 impl RationalBezierCurve {
@@ -74,7 +79,15 @@ impl RationalBezierCurve {
             }
         };
         let hodograph_abs = [term_bound(&x[0]), term_bound(&x[1]), term_bound(&x[2])];
-        Self { dim, x, w, hodograph, hodograph_abs }
+        let d = dim.min(3);
+        let xh = crate::bernstein::dot(&x[..d], &hodograph[..d]);
+        let wh = [w.mul(&hodograph[0]), w.mul(&hodograph[1]), w.mul(&hodograph[2])];
+        let degree = xh.degree().max(wh[0].degree());
+        let tangency = (xh.elevate_to(degree), wh.map(|p| p.elevate_to(degree)));
+        let (wmin, _) = w.bounds();
+        let h = hodograph.iter().map(|p| p.max_abs() * p.max_abs()).sum::<f64>().sqrt();
+        let speed_bound = h / (wmin * wmin);
+        Self { dim, x, w, hodograph, hodograph_abs, tangency, speed_bound }
     }
 
     /// 2 or 3.
@@ -173,9 +186,39 @@ impl RationalBezierCurve {
     /// An upper bound of |P'(t)| on \[0, 1\] from the coefficients:
     /// max|hodograph coefficients| / min(W)².
     pub fn speed_bound(&self) -> f64 {
-        let (wmin, _) = self.w.bounds();
-        let h = self.hodograph.iter().map(|p| p.max_abs() * p.max_abs()).sum::<f64>().sqrt();
-        h / (wmin * wmin)
+        self.speed_bound
+    }
+
+    /// The numerator of the tangency condition P'·(P - q) (equation 5):
+    /// Σ_c (X_c - q_c W)·H_c = Σ_c X_c H_c - Σ_c q_c (W H_c), from products
+    /// formed once per curve, so a query costs one linear combination.
+    /// Same roundoff as forming the products per query: the terms are the
+    /// same, only summed in another order.
+    pub fn tangency_numerator(&self, q: &Vec3) -> Bernstein {
+        let (xh, wh) = &self.tangency;
+        let mut c = crate::bernstein::Coeffs::from_slice(xh.coeffs());
+        for k in 0..self.dim {
+            let qk = q[k];
+            if qk != 0.0 {
+                for (ci, wi) in c.iter_mut().zip(wh[k].coeffs()) {
+                    *ci -= qk * wi;
+                }
+            }
+        }
+        Bernstein::from_coeffs(c)
+    }
+
+    /// P(0) (the first control point).
+    pub fn start_point(&self) -> Vec3 {
+        let w = self.weight_at(0);
+        [self.x[0].coeffs()[0] / w, self.x[1].coeffs()[0] / w, self.x[2].coeffs()[0] / w]
+    }
+
+    /// P(1) (the last control point).
+    pub fn end_point(&self) -> Vec3 {
+        let n = self.degree();
+        let w = self.weight_at(n);
+        [self.x[0].coeffs()[n] / w, self.x[1].coeffs()[n] / w, self.x[2].coeffs()[n] / w]
     }
 
     /// Parameter tolerance matching a geometric tolerance: `tol / speed bound`.

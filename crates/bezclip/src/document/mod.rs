@@ -353,7 +353,7 @@ fn supports(op: Op, a: &Shape, b: &Shape) -> bool {
 /// Runs every query of `doc`, in order, and returns FORMAT.md's output
 /// `{ "version": 1, "results": [...] }`.
 ///
-/// Each result has `id`, `op`, `stats` {`subdivisions`, `clips`, `micros`}
+/// Each result has `id`, `op`, `stats` {`subdivisions`, `clips`, `newton_steps`, `micros`}
 /// and the answer's fields (FORMAT.md's table); 2D points get 2 numbers.
 /// A query whose kernel returns an error, panics, or answers with a
 /// non-finite number gets `"error": MESSAGE` instead of the answer's
@@ -422,6 +422,7 @@ fn stats_json(stats: &QueryStats, micros: f64) -> Value {
     let mut s = Map::new();
     s.insert("subdivisions".into(), Value::from(stats.subdivisions));
     s.insert("clips".into(), Value::from(stats.clips));
+    s.insert("newton_steps".into(), Value::from(stats.newton_steps));
     s.insert("micros".into(), Value::from(if micros.is_finite() { micros } else { 0.0 }));
     Value::Object(s)
 }

@@ -9,7 +9,7 @@
 
 use crate::bernstein::Bernstein;
 use crate::bernstein::{abs_coeffs, dot};
-use crate::clip::{find_roots_with_envelope, Root, RootOptions, Roots};
+use crate::clip::{find_roots, find_roots_with_envelope, Root, RootOptions, Roots};
 use crate::curve::{Curve, RationalBezierCurve};
 use crate::math::Vec3;
 
@@ -70,8 +70,9 @@ pub fn dot_roundoff_envelope(y: &[Bernstein], yb: &[Bernstein], z: &[Bernstein],
 const POINT_STRETCH_TOLS: f64 = 4.0;
 
 /// All zeros of the per-piece function `build(piece) -> (numerator, envelope)`:
-/// the envelope (same degree, >= 0) is the tolerance on the numerator at
-/// each t, see [`crate::clip::find_roots_with_envelope`]
+/// the envelope (>= 0) is the tolerance on the numerator at each t, see
+/// [`crate::clip::find_roots_with_envelope`]; without one only the roundoff
+/// of the piece's own coefficients counts
 /// (only the rising ones with `rising_only`: the minima of a function whose
 /// derivative has that numerator).
 ///
@@ -82,7 +83,7 @@ pub fn zeros_on_curve(
     tol: f64,
     rising_only: bool,
     stats: &mut QueryStats,
-    mut build: impl FnMut(&RationalBezierCurve) -> (Bernstein, Bernstein),
+    mut build: impl FnMut(&RationalBezierCurve) -> (Bernstein, Option<Bernstein>),
 ) -> Result<(Vec<CurveZero>, Vec<CurveStretch>), QueryError> {
     let mut zeros: Vec<CurveZero> = Vec::new();
     let mut stretches: Vec<CurveStretch> = Vec::new();
@@ -133,9 +134,12 @@ pub fn zeros_on_curve(
     Ok((zeros, stretches))
 }
 
-fn solve_piece(p: &Bernstein, envelope: Bernstein, opts: &RootOptions, stats: &mut QueryStats) -> Result<Roots, QueryError> {
-    let envelope = if envelope.degree() < p.degree() { envelope.elevate_to(p.degree()) } else { envelope };
-    Ok(find_roots_with_envelope(p, &envelope, opts, stats)?)
+fn solve_piece(p: &Bernstein, envelope: Option<Bernstein>, opts: &RootOptions, stats: &mut QueryStats) -> Result<Roots, QueryError> {
+    Ok(match envelope {
+        None => find_roots(p, opts, stats)?,
+        Some(e) if e.degree() < p.degree() => find_roots_with_envelope(p, &e.elevate_to(p.degree()), opts, stats)?,
+        Some(e) => find_roots_with_envelope(p, &e, opts, stats)?,
+    })
 }
 
 /// Width (in the piece's parameter) of the neighbourhood in which a touching
@@ -156,7 +160,7 @@ fn refine_touching(
     root: Root,
     opts: &RootOptions,
     stats: &mut QueryStats,
-    build: &mut impl FnMut(&RationalBezierCurve) -> (Bernstein, Bernstein),
+    build: &mut impl FnMut(&RationalBezierCurve) -> (Bernstein, Option<Bernstein>),
 ) -> Result<Vec<Root>, QueryError> {
     let (mut a, mut b) = (0.0f64, 1.0f64);
     let mut best = vec![root];
@@ -190,10 +194,10 @@ fn refine_touching(
 pub fn curve_breakpoints(curve: &Curve) -> Vec<(f64, Vec3)> {
     let mut out = Vec::with_capacity(curve.pieces.len() + 1);
     for p in &curve.pieces {
-        out.push((p.t0, p.bezier.eval(0.0)));
+        out.push((p.t0, p.bezier.start_point()));
     }
     let last = curve.pieces.last().unwrap();
-    out.push((last.t1, last.bezier.eval(1.0)));
+    out.push((last.t1, last.bezier.end_point()));
     out
 }
 

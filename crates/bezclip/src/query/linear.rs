@@ -146,7 +146,10 @@ pub fn line_distance_numerator(piece: &RationalBezierCurve, direction: &Vec3, or
 
 /// Meeting points of a curve with a flat.
 pub fn meetings(curve: &Curve, flat: &Flat, opts: &QueryOptions, stats: &mut QueryStats) -> Result<Vec<Place>, QueryError> {
-    let (zeros, stretches) = zeros_on_curve(curve, opts.tolerance, false, stats, |piece| flat.meeting_numerator(piece, opts.tolerance))?;
+    let (zeros, stretches) = zeros_on_curve(curve, opts.tolerance, false, stats, |piece| {
+        let (p, e) = flat.meeting_numerator(piece, opts.tolerance);
+        (p, Some(e))
+    })?;
     let mut out: Vec<Place> = Vec::with_capacity(zeros.len());
     for z in &zeros {
         let p = meeting_place(curve, flat, z);
@@ -200,7 +203,10 @@ pub fn stationary(
     opts: &QueryOptions,
     stats: &mut QueryStats,
 ) -> Result<(Vec<Candidate>, Vec<Candidate>), QueryError> {
-    let (zeros, stretches) = zeros_on_curve(curve, opts.tolerance, false, stats, |piece| flat.stationary_numerator(piece))?;
+    let (zeros, stretches) = zeros_on_curve(curve, opts.tolerance, false, stats, |piece| {
+        let (p, e) = flat.stationary_numerator(piece);
+        (p, Some(e))
+    })?;
     let value = |t: f64| flat.distance_of(&curve.eval(t));
     let (t_start, t_end) = curve.domain();
     let h = (t_end - t_start) * 1e-4;

@@ -15,7 +15,6 @@
 //! stretch is reported once, as a `param_interval`.
 //! Tolerance: parameters to tol / |P'|max, so points are within tol.
 
-use crate::bernstein::dot;
 use crate::curve::Curve;
 use crate::math::{self, Vec3};
 use crate::query::curve_roots::{curve_breakpoints, dot_roundoff_envelope, zeros_on_curve};
@@ -40,12 +39,17 @@ pub(crate) fn stationary_points(
     stats: &mut QueryStats,
 ) -> Result<(Vec<Candidate>, Vec<Candidate>), QueryError> {
     let (zeros, stretches) = zeros_on_curve(curve, opts.tolerance, minima_only, stats, |piece| {
+        let poly = piece.tangency_numerator(q);
+        if minima_only {
+            // Only crossings from - to + matter for minima: touchings, and
+            // with them the envelope that decides them, are not needed.
+            return (poly, None);
+        }
         let d = piece.dim();
         let y = piece.offset_numerators(q);
-        let poly = dot(&y[..d], &piece.hodograph_numerators()[..d]);
         let yb = piece.offset_term_bounds(q);
         let envelope = dot_roundoff_envelope(&y[..d], &yb[..d], &piece.hodograph_numerators()[..d], &piece.hodograph_term_bounds()[..d]);
-        (poly, envelope)
+        (poly, Some(envelope))
     })?;
     let mut stationary = Vec::with_capacity(zeros.len() + stretches.len());
     for z in &zeros {

@@ -35,7 +35,7 @@ pub fn intersection_curve_ellipsoid(
     let mapped = map_curve_to_unit_frame(curve, ellipsoid);
     let unit_tol = opts.tolerance / max_radius(ellipsoid);
     let (zeros, stretches) = zeros_on_curve(&mapped, unit_tol, false, stats, |piece| {
-        (sphere_test_numerator(piece, &UNIT_BALL), sphere_test_envelope(piece, &UNIT_BALL, unit_tol))
+        (sphere_test_numerator(piece, &UNIT_BALL), Some(sphere_test_envelope(piece, &UNIT_BALL, unit_tol)))
     })?;
     let inside_at = |t: f64| implicit(ellipsoid, &curve.eval(t)) < 0.0;
     let stretches: Vec<[f64; 2]> = stretches.iter().map(|s| [s.t0, s.t1]).collect();

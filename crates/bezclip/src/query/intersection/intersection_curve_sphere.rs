@@ -25,7 +25,7 @@ pub fn intersection_curve_sphere(
 ) -> Result<IntersectResult, QueryError> {
     let r = sphere.radius;
     let (zeros, stretches) = zeros_on_curve(curve, opts.tolerance, false, stats, |piece| {
-        (sphere_test_numerator(piece, sphere), sphere_test_envelope(piece, sphere, opts.tolerance))
+        (sphere_test_numerator(piece, sphere), Some(sphere_test_envelope(piece, sphere, opts.tolerance)))
     })?;
     let inside_at = |t: f64| {
         let p = curve.eval(t);
