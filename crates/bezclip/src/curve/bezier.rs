@@ -13,8 +13,48 @@
 //! instead of 3n-1).
 
 use crate::bernstein::rational::quotient_rule_numerator;
+use std::sync::OnceLock;
+
 use crate::bernstein::{abs_coeffs, Bernstein};
 use crate::math::Vec3;
+
+/// Polynomials derived from a curve, formed once.
+#[derive(Clone, Debug, PartialEq)]
+struct Derived {
+    /// Hodograph numerators X_c'W - X_cW' (P' = these / W²).
+    hodograph: [Bernstein; 3],
+    /// Coefficientwise bounds |X_c'|·|W| + |X_c|·|W'| of the terms of the
+    /// hodograph numerators: the scale of their roundoff.
+    hodograph_abs: [Bernstein; 3],
+    /// The tangency condition split by the query point (see
+    /// [`RationalBezierCurve::tangency_numerator`]): Σ_c X_c H_c and W·H_c.
+    tangency: (Bernstein, [Bernstein; 3]),
+    /// An upper bound of |P'| on \[0, 1\].
+    speed_bound: f64,
+}
+
+impl Derived {
+    fn new(x: &[Bernstein; 3], w: &Bernstein, dim: usize) -> Self {
+        let hodograph = [quotient_rule_numerator(&x[0], w), quotient_rule_numerator(&x[1], w), quotient_rule_numerator(&x[2], w)];
+        let term_bound = |xc: &Bernstein| {
+            let dx = abs_coeffs(&xc.derivative());
+            if w.degree() == 0 {
+                dx.scale(w.coeffs()[0].abs())
+            } else {
+                dx.mul(&abs_coeffs(w)).add(&abs_coeffs(xc).mul(&abs_coeffs(&w.derivative())))
+            }
+        };
+        let hodograph_abs = [term_bound(&x[0]), term_bound(&x[1]), term_bound(&x[2])];
+        let d = dim.min(3);
+        let xh = crate::bernstein::dot(&x[..d], &hodograph[..d]);
+        let wh = [w.mul(&hodograph[0]), w.mul(&hodograph[1]), w.mul(&hodograph[2])];
+        let degree = xh.degree().max(wh[0].degree());
+        let tangency = (xh.elevate_to(degree), wh.map(|p| p.elevate_to(degree)));
+        let (wmin, _) = w.bounds();
+        let h = hodograph.iter().map(|p| p.max_abs() * p.max_abs()).sum::<f64>().sqrt();
+        Self { hodograph, hodograph_abs, tangency, speed_bound: h / (wmin * wmin) }
+    }
+}
 
 /// A rational Bézier curve in 2D or 3D (2D curves have a zero z).
 #[derive(Clone, Debug, PartialEq)]
@@ -24,16 +64,9 @@ pub struct RationalBezierCurve {
     x: [Bernstein; 3],
     /// Weight polynomial W (> 0 on \[0, 1\]); degree 0 for a polynomial curve.
     w: Bernstein,
-    /// Hodograph numerators X_c'W - X_cW' (P' = these / W²).
-    hodograph: [Bernstein; 3],
-    /// Coefficientwise bounds |X_c'|·|W| + |X_c|·|W'| of the terms of the
-    /// hodograph numerators: the scale of their roundoff.
-    hodograph_abs: [Bernstein; 3],
-    /// The tangency condition split by the query point (see
-    /// [`RationalBezierCurve::tangency_numerator`]): Σ_c X_c H_c and W·H_c.
-    tangency: (Bernstein, [Bernstein; 3]),
-    /// An upper bound of |P'| on \[0, 1\] (see [`RationalBezierCurve::speed_bound`]).
-    speed_bound: f64,
+    /// Derived polynomials, formed on first use (a restricted piece that is
+    /// only tested never pays for them).
+    derived: OnceLock<Derived>,
 }
 
 impl RationalBezierCurve {
@@ -69,25 +102,7 @@ impl RationalBezierCurve {
     /// From homogeneous numerators and weight polynomial (same degree, or W of
     /// degree 0).
     pub fn from_homogeneous(x: [Bernstein; 3], w: Bernstein, dim: usize) -> Self {
-        let hodograph = [quotient_rule_numerator(&x[0], &w), quotient_rule_numerator(&x[1], &w), quotient_rule_numerator(&x[2], &w)];
-        let term_bound = |xc: &Bernstein| {
-            let dx = abs_coeffs(&xc.derivative());
-            if w.degree() == 0 {
-                dx.scale(w.coeffs()[0].abs())
-            } else {
-                dx.mul(&abs_coeffs(&w)).add(&abs_coeffs(xc).mul(&abs_coeffs(&w.derivative())))
-            }
-        };
-        let hodograph_abs = [term_bound(&x[0]), term_bound(&x[1]), term_bound(&x[2])];
-        let d = dim.min(3);
-        let xh = crate::bernstein::dot(&x[..d], &hodograph[..d]);
-        let wh = [w.mul(&hodograph[0]), w.mul(&hodograph[1]), w.mul(&hodograph[2])];
-        let degree = xh.degree().max(wh[0].degree());
-        let tangency = (xh.elevate_to(degree), wh.map(|p| p.elevate_to(degree)));
-        let (wmin, _) = w.bounds();
-        let h = hodograph.iter().map(|p| p.max_abs() * p.max_abs()).sum::<f64>().sqrt();
-        let speed_bound = h / (wmin * wmin);
-        Self { dim, x, w, hodograph, hodograph_abs, tangency, speed_bound }
+        Self { dim, x, w, derived: OnceLock::new() }
     }
 
     /// 2 or 3.
@@ -117,13 +132,13 @@ impl RationalBezierCurve {
 
     /// Hodograph numerators X_c'W - X_cW' (P'(t) = these / W(t)²).
     pub fn hodograph_numerators(&self) -> &[Bernstein; 3] {
-        &self.hodograph
+        &self.derived().hodograph
     }
 
     /// Coefficientwise bounds of the terms of the hodograph numerators
     /// (|X_c'|·|W| + |X_c|·|W'|), for roundoff envelopes.
     pub fn hodograph_term_bounds(&self) -> &[Bernstein; 3] {
-        &self.hodograph_abs
+        &self.derived().hodograph_abs
     }
 
     /// The control points P_k (homogeneous numerators divided by weights).
@@ -160,7 +175,8 @@ impl RationalBezierCurve {
     pub fn derivative(&self, t: f64) -> Vec3 {
         let w = self.w.eval(t);
         let w2 = w * w;
-        [self.hodograph[0].eval(t) / w2, self.hodograph[1].eval(t) / w2, self.hodograph[2].eval(t) / w2]
+        let h = &self.derived().hodograph;
+        [h[0].eval(t) / w2, h[1].eval(t) / w2, h[2].eval(t) / w2]
     }
 
     /// P''(t) by central differences of P' (for Newton polishing and
@@ -186,7 +202,11 @@ impl RationalBezierCurve {
     /// An upper bound of |P'(t)| on \[0, 1\] from the coefficients:
     /// max|hodograph coefficients| / min(W)².
     pub fn speed_bound(&self) -> f64 {
-        self.speed_bound
+        self.derived().speed_bound
+    }
+
+    fn derived(&self) -> &Derived {
+        self.derived.get_or_init(|| Derived::new(&self.x, &self.w, self.dim))
     }
 
     /// The numerator of the tangency condition P'·(P - q) (equation 5):
@@ -195,7 +215,7 @@ impl RationalBezierCurve {
     /// Same roundoff as forming the products per query: the terms are the
     /// same, only summed in another order.
     pub fn tangency_numerator(&self, q: &Vec3) -> Bernstein {
-        let (xh, wh) = &self.tangency;
+        let (xh, wh) = &self.derived().tangency;
         let mut c = crate::bernstein::Coeffs::from_slice(xh.coeffs());
         for k in 0..self.dim {
             let qk = q[k];

@@ -20,7 +20,7 @@ use crate::curve::Curve;
 use crate::query::curve_roots::zeros_on_curve;
 use crate::query::intersection::intersection_curve_sphere::assemble_crossings;
 use crate::query::touches::touches_curve_ellipsoid::{implicit, map_curve_to_unit_frame, max_radius, UNIT_BALL};
-use crate::query::touches::touches_curve_sphere::{sphere_test_envelope, sphere_test_numerator};
+use crate::query::touches::touches_curve_sphere::sphere_test;
 use crate::query::{IntersectResult, QueryError, QueryOptions, QueryStats};
 use crate::shape::Ellipsoid;
 
@@ -35,7 +35,10 @@ pub fn intersection_curve_ellipsoid(
     let mapped = map_curve_to_unit_frame(curve, ellipsoid);
     let unit_tol = opts.tolerance / max_radius(ellipsoid);
     let (zeros, stretches) = zeros_on_curve(&mapped, unit_tol, false, stats, |piece| {
-        (sphere_test_numerator(piece, &UNIT_BALL), Some(sphere_test_envelope(piece, &UNIT_BALL, unit_tol)))
+        {
+            let (num, env) = sphere_test(piece, &UNIT_BALL, unit_tol);
+            (num, Some(env))
+        }
     })?;
     let inside_at = |t: f64| implicit(ellipsoid, &curve.eval(t)) < 0.0;
     let stretches: Vec<[f64; 2]> = stretches.iter().map(|s| [s.t0, s.t1]).collect();

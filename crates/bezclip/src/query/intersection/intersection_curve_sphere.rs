@@ -12,7 +12,7 @@
 
 use crate::curve::Curve;
 use crate::query::curve_roots::{zeros_on_curve, CurveZero};
-use crate::query::touches::touches_curve_sphere::{sphere_test_envelope, sphere_test_numerator};
+use crate::query::touches::touches_curve_sphere::sphere_test;
 use crate::query::{IntersectResult, Place, QueryError, QueryOptions, QueryStats};
 use crate::shape::Sphere;
 
@@ -25,7 +25,10 @@ pub fn intersection_curve_sphere(
 ) -> Result<IntersectResult, QueryError> {
     let r = sphere.radius;
     let (zeros, stretches) = zeros_on_curve(curve, opts.tolerance, false, stats, |piece| {
-        (sphere_test_numerator(piece, sphere), Some(sphere_test_envelope(piece, sphere, opts.tolerance)))
+        {
+            let (num, env) = sphere_test(piece, sphere, opts.tolerance);
+            (num, Some(env))
+        }
     })?;
     let inside_at = |t: f64| {
         let p = curve.eval(t);

@@ -9,7 +9,8 @@
 use crate::bernstein::{dot, Bernstein};
 use crate::curve::{Curve, RationalBezierCurve};
 use crate::math;
-use crate::query::curve_roots::{dot_roundoff_envelope, roundoff_envelope};
+use crate::bernstein::abs_coeffs;
+use crate::query::curve_roots::FORMATION_ULPS;
 use crate::query::{QueryOptions, TouchesResult};
 use crate::shape::Sphere;
 
@@ -23,14 +24,32 @@ pub fn sphere_test_numerator(piece: &RationalBezierCurve, sphere: &Sphere) -> Be
 /// The envelope of [`sphere_test_numerator`] for geometric tolerance `tol`:
 /// 2·R·tol·W² (|P - c| - R within tol) plus the roundoff of forming N_e.
 pub fn sphere_test_envelope(piece: &RationalBezierCurve, sphere: &Sphere, tol: f64) -> Bernstein {
+    sphere_test(piece, sphere, tol).1
+}
+
+/// [`sphere_test_numerator`] and [`sphere_test_envelope`] together, sharing
+/// the offsets Y_c and W². The roundoff of Σ Y_c² is, to first order,
+/// ε·(2·Σ|Y_c|·yb_c + (2n+1)·Σ|Y_c|²) with yb_c = |X_c| + |c_c|·W the
+/// error scale of Y_c (see [`crate::query::curve_roots::dot_roundoff_envelope`]).
+pub fn sphere_test(piece: &RationalBezierCurve, sphere: &Sphere, tol: f64) -> (Bernstein, Bernstein) {
     let d = piece.dim();
     let y = piece.offset_numerators(&sphere.center);
     let yb = piece.offset_term_bounds(&sphere.center);
     let w2 = piece.weight().square();
-    let squares = dot_roundoff_envelope(&y[..d], &yb[..d], &y[..d], &yb[..d]);
     let r2 = sphere.radius * sphere.radius;
-    let w2_round = roundoff_envelope(&w2).scale(r2).elevate_to(squares.degree());
-    squares.add(&w2_round).add_scaled(&w2, 2.0 * sphere.radius * tol + tol * tol)
+    let ya: [Bernstein; 3] = [abs_coeffs(&y[0]), abs_coeffs(&y[1]), abs_coeffs(&y[2])];
+    let cross = dot(&ya[..d], &yb[..d]);
+    let squares = dot(&ya[..d], &ya[..d]);
+    let k = (squares.degree() as f64 + 1.0) * f64::EPSILON;
+    let w2e = if w2.degree() < squares.degree() { w2.elevate_to(squares.degree()) } else { w2.clone() };
+    let mut envelope = cross.scale(2.0 * FORMATION_ULPS * f64::EPSILON);
+    let scale_sq = FORMATION_ULPS * k;
+    let scale_w2 = FORMATION_ULPS * k * r2 + 2.0 * sphere.radius * tol + tol * tol;
+    for ((e, s), w) in envelope.coeffs_mut().iter_mut().zip(squares.coeffs()).zip(w2e.coeffs()) {
+        *e += scale_sq * s + scale_w2 * w;
+    }
+    let numerator = dot(&y[..d], &y[..d]).add_scaled(&w2e, -r2);
+    (numerator, envelope)
 }
 
 /// `touches`: false proves that no point of the curve is in the ball
