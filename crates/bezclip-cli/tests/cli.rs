@@ -207,3 +207,50 @@ fn numbers_are_read_and_written_exactly() {
         assert!(out[b..].starts_with(&format!("{x},")), "{x} came back as {}", &out[b..b + 30]);
     }
 }
+
+/// Exit status 0 and a FORMAT.md output document on stdout.
+fn output_document(o: &Output) -> serde_json::Value {
+    assert_eq!(o.status.code(), Some(0), "stderr: {}", stderr(o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(o)).expect("stdout is JSON");
+    assert_eq!(v["version"], 1);
+    v
+}
+
+fn repo_file(rel: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..").join(rel)
+}
+
+#[test]
+fn the_readme_example_is_the_bundled_document_and_answers_in_closed_form() {
+    let doc = std::fs::read_to_string(repo_file("examples/readme.json")).unwrap();
+    let readme = std::fs::read_to_string(repo_file("README.md")).unwrap();
+    assert!(readme.contains(doc.trim()), "README.md must show examples/readme.json verbatim");
+    let o = bezclip().args(["query", repo_file("examples/readme.json").to_str().unwrap()]).output().unwrap();
+    let v = output_document(&o);
+    let gap = &v["results"][0];
+    // Point (2, 2) to the unit quarter circle: 2√2 - 1 at t = 1/2.
+    assert!((gap["distance"].as_f64().unwrap() - (2.0 * 2f64.sqrt() - 1.0)).abs() < 1e-12);
+    assert!((gap["closest"]["a"]["param"][0].as_f64().unwrap() - 0.5).abs() < 1e-9);
+    // The disk of radius 1/2 at (1, 1) crosses the unit circle where x + y = 11/8.
+    let cut = &v["results"][1];
+    let points = cut["points"].as_array().unwrap();
+    assert_eq!(points.len(), 2);
+    for p in points {
+        let (x, y) = (p["point"][0].as_f64().unwrap(), p["point"][1].as_f64().unwrap());
+        assert!((x + y - 1.375).abs() < 1e-12 && (x.hypot(y) - 1.0).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn every_bundled_example_runs_without_errors() {
+    for entry in std::fs::read_dir(repo_file("examples")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "json") {
+            let o = bezclip().args(["query", path.to_str().unwrap()]).output().unwrap();
+            let v = output_document(&o);
+            for r in v["results"].as_array().unwrap() {
+                assert!(r.get("error").is_none(), "{}: {r}", path.display());
+            }
+        }
+    }
+}

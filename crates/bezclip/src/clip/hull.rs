@@ -104,23 +104,44 @@ const PAIRWISE_MAX: usize = 16;
 /// segment, and every segment lies in the hull); its x-extent is the
 /// extent of those points.
 fn clip_to_band_pairwise(c: &[f64], band: f64) -> Option<(f64, f64)> {
+    debug_assert!(c.len() <= PAIRWISE_MAX);
     let n = (c.len() - 1) as f64;
+    // Split the indices: above the strip, below it, inside it.
+    let (mut above, mut below, mut inside) = ([0u8; PAIRWISE_MAX], [0u8; PAIRWISE_MAX], [0u8; PAIRWISE_MAX]);
+    let (mut na, mut nb, mut ni) = (0, 0, 0);
+    for (k, &ck) in c.iter().enumerate() {
+        if ck > band {
+            above[na] = k as u8;
+            na += 1;
+        } else if ck < -band {
+            below[nb] = k as u8;
+            nb += 1;
+        } else {
+            inside[ni] = k as u8;
+            ni += 1;
+        }
+    }
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    let mut include = |x: f64| {
+    for &k in &inside[..ni] {
+        lo = lo.min(k as f64);
+        hi = hi.max(k as f64);
+    }
+    // Segments from above the strip to points below it cross y = band (and,
+    // when band > 0, y = -band too: that crossing lies between, so the
+    // extent is set by the y = band one on the side of the point above).
+    let mut cross = |i: usize, j: usize, level: f64| {
+        let x = i as f64 + (c[i] - level) / (c[i] - c[j]) * (j as f64 - i as f64);
         lo = lo.min(x);
         hi = hi.max(x);
     };
-    for (i, &ci) in c.iter().enumerate() {
-        if ci.abs() <= band {
-            include(i as f64);
+    for &i in &above[..na] {
+        for &j in below[..nb].iter().chain(&inside[..ni]) {
+            cross(i as usize, j as usize, band);
         }
-        for (j, &cj) in c.iter().enumerate().skip(i + 1) {
-            // The segment crosses y = band, y = -band, or both.
-            for level in [band, -band] {
-                if (ci - level) * (cj - level) < 0.0 {
-                    include(i as f64 + (ci - level) / (ci - cj) * (j - i) as f64);
-                }
-            }
+    }
+    for &i in &below[..nb] {
+        for &j in above[..na].iter().chain(&inside[..ni]) {
+            cross(i as usize, j as usize, -band);
         }
     }
     if lo <= hi {

@@ -254,7 +254,7 @@ fn solve(p: &Bernstein, envelope: Option<&Bernstein>, opts: &RootOptions, stats:
         out.zero_intervals.push([0.0, 1.0]);
         return Ok(out);
     }
-    let mut work = vec![top];
+    let mut work: smallvec::SmallVec<[Piece; 8]> = smallvec::smallvec![top];
     let mut examined = 0usize;
     while let Some(mut piece) = work.pop() {
         examined += 1;
@@ -394,7 +394,7 @@ fn convex_piece(
     tol: &PieceTolerance,
     stats: &mut SolveStats,
     out: &mut Roots,
-    work: &mut Vec<Piece>,
+    work: &mut smallvec::SmallVec<[Piece; 8]>,
 ) -> Result<(), SolveError> {
     // p' is monotone with a sign change (p itself is not monotone).
     let d: Coeffs = piece.c.windows(2).map(|w| w[1] - w[0]).collect();
