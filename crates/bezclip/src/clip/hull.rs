@@ -201,7 +201,9 @@ mod tests {
             let pairs = clip_to_band_pairwise(&c, band);
             match (chains, pairs) {
                 (None, None) => {}
-                (Some(a), Some(b)) => assert!((a.0.min(a.1) - b.0).abs() < 1e-12 && (a.0.max(a.1) - b.1).abs() < 1e-12, "{c:?} {band}: {a:?} vs {b:?}"),
+                (Some(a), Some(b)) => {
+                    assert!((a.0.min(a.1) - b.0).abs() < 1e-12 && (a.0.max(a.1) - b.1).abs() < 1e-12, "{c:?} {band}: {a:?} vs {b:?}")
+                }
                 (a, b) => panic!("{c:?} {band}: {a:?} vs {b:?}"),
             }
         }

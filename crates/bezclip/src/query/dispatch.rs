@@ -116,6 +116,8 @@ fn route(op: Op, a: &Shape, b: &Shape, opts: &QueryOptions, stats: &mut QuerySta
             go!(Intersect, intersection_curve_line::intersection_curve_segment(c, l, opts, stats))
         }
         (Op::Distance, S::Curve(c), S::Segment(l)) => go!(Distance, distance_curve_line::distance_curve_segment(c, l, opts, stats)),
+        (Op::Intersect, S::Curve(c), S::Curve(d)) => go!(Intersect, intersection_curve_curve::intersection_curve_curve(c, d, opts, stats)),
+        (Op::Distance, S::Curve(c), S::Curve(d)) => go!(Distance, distance_curve_curve::distance_curve_curve(c, d, opts, stats)),
         (Op::Touches, S::Curve(c), S::Ellipsoid(e)) => quick!(touches_curve_ellipsoid::touches_curve_ellipsoid(c, e, opts)),
         (Op::Intersect, S::Curve(c), S::Ellipsoid(e)) => {
             go!(Intersect, intersection_curve_ellipsoid::intersection_curve_ellipsoid(c, e, opts, stats))

@@ -11,11 +11,11 @@
 //! tests against an independent reference, a bench row.
 
 pub mod curve_roots;
-pub mod linear;
 pub mod dispatch;
 pub mod distance;
 pub mod extrema;
 pub mod intersection;
+pub mod linear;
 pub mod touches;
 
 use crate::clip::{SolveError, SolveStats};

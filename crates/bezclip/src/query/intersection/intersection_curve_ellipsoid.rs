@@ -35,10 +35,8 @@ pub fn intersection_curve_ellipsoid(
     let mapped = map_curve_to_unit_frame(curve, ellipsoid);
     let unit_tol = opts.tolerance / max_radius(ellipsoid);
     let (zeros, stretches) = zeros_on_curve(&mapped, unit_tol, false, stats, |piece| {
-        {
-            let (num, env) = sphere_test(piece, &UNIT_BALL, unit_tol);
-            (num, Some(env))
-        }
+        let (num, env) = sphere_test(piece, &UNIT_BALL, unit_tol);
+        (num, Some(env))
     })?;
     let inside_at = |t: f64| implicit(ellipsoid, &curve.eval(t)) < 0.0;
     let stretches: Vec<[f64; 2]> = stretches.iter().map(|s| [s.t0, s.t1]).collect();

@@ -11,13 +11,23 @@ use crate::query::{IntersectResult, QueryError, QueryOptions, QueryStats};
 use crate::shape::{Line, Segment};
 
 /// `intersect` of a curve with an infinite line.
-pub fn intersection_curve_line(curve: &Curve, line: &Line, opts: &QueryOptions, stats: &mut QueryStats) -> Result<IntersectResult, QueryError> {
+pub fn intersection_curve_line(
+    curve: &Curve,
+    line: &Line,
+    opts: &QueryOptions,
+    stats: &mut QueryStats,
+) -> Result<IntersectResult, QueryError> {
     let points = meetings(curve, &Flat::from_line(line.origin, line.direction, curve.dim()), opts, stats)?;
     Ok(IntersectResult { intersects: !points.is_empty(), points, inside: Vec::new() })
 }
 
 /// `intersect` of a curve with a segment.
-pub fn intersection_curve_segment(curve: &Curve, seg: &Segment, opts: &QueryOptions, stats: &mut QueryStats) -> Result<IntersectResult, QueryError> {
+pub fn intersection_curve_segment(
+    curve: &Curve,
+    seg: &Segment,
+    opts: &QueryOptions,
+    stats: &mut QueryStats,
+) -> Result<IntersectResult, QueryError> {
     let dir = math::sub(&seg.to, &seg.from);
     let len = math::norm(&dir);
     let u = math::scale(&dir, 1.0 / len);

@@ -25,10 +25,8 @@ pub fn intersection_curve_sphere(
 ) -> Result<IntersectResult, QueryError> {
     let r = sphere.radius;
     let (zeros, stretches) = zeros_on_curve(curve, opts.tolerance, false, stats, |piece| {
-        {
-            let (num, env) = sphere_test(piece, sphere, opts.tolerance);
-            (num, Some(env))
-        }
+        let (num, env) = sphere_test(piece, sphere, opts.tolerance);
+        (num, Some(env))
     })?;
     let inside_at = |t: f64| {
         let p = curve.eval(t);

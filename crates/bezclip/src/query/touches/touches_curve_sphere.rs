@@ -6,10 +6,10 @@
 //! the ball. The test is combined with the control-box test (false when the
 //! box of the control points misses the ball), so it is never less sharp.
 
+use crate::bernstein::abs_coeffs;
 use crate::bernstein::{dot, Bernstein};
 use crate::curve::{Curve, RationalBezierCurve};
 use crate::math;
-use crate::bernstein::abs_coeffs;
 use crate::query::curve_roots::FORMATION_ULPS;
 use crate::query::{QueryOptions, TouchesResult};
 use crate::shape::Sphere;
