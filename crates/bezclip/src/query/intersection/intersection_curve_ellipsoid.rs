@@ -5,7 +5,7 @@
 //! unit ball (`map_curve_to_unit_frame`: homogeneous control points
 //! transformed, weights unchanged, parameters unchanged), and the sphere
 //! kernel's function is solved there: the zeros of
-//! N'(t) = Σ_i X'_i(t)² - W(t)² ([`sphere_test_numerator`] against the unit
+//! N'(t) = Σ_i X'_i(t)² - W(t)² ([`sphere_test_numerator`](crate::query::touches::touches_curve_sphere::sphere_test_numerator) against the unit
 //! ball, degree 2n) are the crossings, found by the clipping solver; a
 //! double zero is a touching (`tangent: true`); a curve lying on the
 //! boundary is one inside stretch. Points are reported in model

@@ -2,7 +2,7 @@
 //! parameter intervals inside it.
 //!
 //! The zeros of e(t, R) = |P(t) - c|² - R² (numerator
-//! [`sphere_test_numerator`], degree 2n) are the crossings; the sign test
+//! [`sphere_test_numerator`](crate::query::touches::touches_curve_sphere::sphere_test_numerator), degree 2n) are the crossings; the sign test
 //! proves "none" at once, and the clipping solver finds the rest (about one
 //! clip per digit at a simple crossing). A touching (e has a double zero)
 //! is one point with `tangent: true`. A value tolerance of 2·R·tol·min W²
