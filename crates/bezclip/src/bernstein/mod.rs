@@ -196,13 +196,14 @@ impl Bernstein {
             return other.scale(self.coeffs[0]);
         }
         let mut coeffs: Coeffs = smallvec::smallvec![0.0; n + m + 1];
-        for i in 0..=n {
-            let a = binomial(n, i) * self.coeffs[i];
-            for j in 0..=m {
-                coeffs[i + j] += a * binomial(m, j) * other.coeffs[j];
+        let (a, b, out) = (&self.coeffs[..], &other.coeffs[..], &mut coeffs[..]);
+        for i in 0..n + 1 {
+            let ai = binomial(n, i) * a[i];
+            for j in 0..m + 1 {
+                out[i + j] += ai * binomial(m, j) * b[j];
             }
         }
-        for (k, c) in coeffs.iter_mut().enumerate() {
+        for (k, c) in out.iter_mut().enumerate() {
             *c /= binomial(n + m, k);
         }
         Bernstein { coeffs }
@@ -428,13 +429,23 @@ pub fn dot(x: &[Bernstein], y: &[Bernstein]) -> Bernstein {
     let n = x[0].degree();
     let m = y[0].degree();
     assert!(x.iter().all(|p| p.degree() == n) && y.iter().all(|p| p.degree() == m), "dot needs equal degrees within each list");
-    let mut acc: Coeffs = smallvec::smallvec![0.0; n + m + 1];
+    let mut acc = [0.0f64; 2 * BINOMIAL_TABLE_SIZE];
+    let mut out: Coeffs;
+    let acc: &mut [f64] = if n + m < acc.len() {
+        &mut acc[..n + m + 1]
+    } else {
+        out = smallvec::smallvec![0.0; n + m + 1];
+        &mut out[..]
+    };
+    // Slices once: indexing a SmallVec checks inline-or-heap on every access.
+    let xs: SmallVec<[&[f64]; 4]> = x.iter().map(|p| p.coeffs()).collect();
+    let ys: SmallVec<[&[f64]; 4]> = y.iter().map(|p| p.coeffs()).collect();
     for i in 0..n + 1 {
         let bi = binomial(n, i);
         for j in 0..m + 1 {
             let mut sum = 0.0;
-            for (a, b) in x.iter().zip(y) {
-                sum += a.coeffs[i] * b.coeffs[j];
+            for (a, b) in xs.iter().zip(&ys) {
+                sum += a[i] * b[j];
             }
             acc[i + j] += bi * binomial(m, j) * sum;
         }
@@ -442,6 +453,7 @@ pub fn dot(x: &[Bernstein], y: &[Bernstein]) -> Bernstein {
     for (k, c) in acc.iter_mut().enumerate() {
         *c /= binomial(n + m, k);
     }
+    let acc = Coeffs::from_slice(acc);
     Bernstein { coeffs: acc }
 }
 
