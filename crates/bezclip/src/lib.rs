@@ -16,3 +16,4 @@ pub mod document;
 pub mod math;
 pub mod query;
 pub mod shape;
+pub mod surface;

@@ -378,11 +378,9 @@ fn run_one(doc: &Document, q: &QuerySpec, opts: &QueryOptions) -> Value {
         m.insert("stats".into(), stats_json(&stats, 0.0));
         return Value::Object(m);
     };
-    // The reader checks surfaces fully but builds them as placeholders
-    // (`Shape::Surface(vec![])`) until the surface type lands: never let a
-    // kernel answer on an empty patch list.
-    if [a, b].iter().any(|s| matches!(s, Shape::Surface(p) if p.is_empty())) {
-        m.insert("error".into(), Value::from("surfaces are not built by the document reader yet (placeholder shape)"));
+    // Never let a kernel answer on a surface without patches.
+    if [a, b].iter().any(|s| matches!(s, Shape::Surface(p) if p.patches.is_empty())) {
+        m.insert("error".into(), Value::from("the surface has no patches"));
         m.insert("stats".into(), stats_json(&stats, 0.0));
         return Value::Object(m);
     }

@@ -7,6 +7,7 @@ use super::check::{got, index, join, Checker, AXES_TOLERANCE, MAX_DEGREE};
 use crate::curve::{nurbs, Curve, RationalBezierCurve};
 use crate::math::{self, Vec3};
 use crate::shape::{Ball, Ellipsoid, Line, Metaballs, Plane, Point, Ray, Segment, Shape, Sphere, SweptSphere, TriangleMesh};
+use crate::surface::{RationalBezierSurface, Surface};
 
 /// Every FORMAT.md shape type.
 pub const SHAPE_TYPES: [&str; 14] = [
@@ -257,11 +258,10 @@ impl Checker {
         }
         let weights = self.optional_weight_grid(obj, place, grid.as_ref().map(|g| (g.len(), g[0].len())));
         let grid = grid?;
-        let _weights = weights.ok()?;
+        let weights = weights.ok()?;
         let cps: Vec<Vec3> = grid.iter().flatten().copied().collect();
-        // Shape::Surface is a placeholder until the surface type lands; the
-        // checked grid and weights are what it will be built from.
-        Some(ParsedShape::new(Shape::Surface(Vec::new()), 3, cps, vec![]))
+        let patch = RationalBezierSurface::new(&grid, weights.as_deref());
+        Some(ParsedShape::new(Shape::Surface(Surface::from_bezier(patch)), 3, cps, vec![]))
     }
 
     fn nurbs_surface(&mut self, obj: &Map<String, Value>, place: &str) -> Option<ParsedShape> {
@@ -277,14 +277,15 @@ impl Checker {
             self.required(obj, place, "points", "a [nu][nv][3] grid of control points").and_then(|p| self.grid(p, &join(place, "points")));
         let weights = self.optional_weight_grid(obj, place, grid.as_ref().map(|g| (g.len(), g[0].len())));
         let (du, dv, ku, kv, grid) = (du?, dv?, ku?, kv?, grid?);
-        let _weights = weights.ok()?;
+        let weights = weights.ok()?;
         let ok_u = self.knot_vector(du, &ku, grid.len(), &join(place, "knots_u"));
         let ok_v = self.knot_vector(dv, &kv, grid[0].len(), &join(place, "knots_v"));
         if !(ok_u && ok_v) {
             return None;
         }
         let cps: Vec<Vec3> = grid.iter().flatten().copied().collect();
-        Some(ParsedShape::new(Shape::Surface(Vec::new()), 3, cps, vec![]))
+        let surface = crate::surface::nurbs::nurbs_surface_to_patches(du, dv, &ku, &kv, &grid, weights.as_deref());
+        Some(ParsedShape::new(Shape::Surface(surface), 3, cps, vec![]))
     }
 
     fn ellipsoid(&mut self, obj: &Map<String, Value>, place: &str) -> Option<ParsedShape> {

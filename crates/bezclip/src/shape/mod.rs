@@ -154,8 +154,8 @@ pub enum Shape {
     Plane(Plane),
     /// `bezier_curve` or `nurbs_curve`.
     Curve(crate::curve::Curve),
-    /// `bezier_surface` or `nurbs_surface` (patches; issue 2/5).
-    Surface(Vec<crate::bernstein::bivariate::Bernstein2>),
+    /// `bezier_surface` or `nurbs_surface` (rational Bézier patches).
+    Surface(crate::surface::Surface),
     /// `sphere`.
     Sphere(Sphere),
     /// `ellipsoid`.

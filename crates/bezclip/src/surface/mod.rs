@@ -1,0 +1,252 @@
+//! Surfaces: rational tensor-product Bézier patches, and surfaces made of
+//! patches (a NURBS surface split by knot insertion, or a many-patch model).
+//!
+//! A patch in homogeneous form (equation 10 of the paper),
+//!
+//! ```text
+//! S(u, v) = X(u, v) / W(u, v),  X_c = Σ_ij w_ij P_ij,c B_i^m(u) B_j^n(v),
+//!                               W   = Σ_ij w_ij B_i^m(u) B_j^n(v),
+//! ```
+//!
+//! keeps each coordinate numerator and the weight as a [`Bernstein2`], so
+//! every surface query builds its functions with the toolkit. A polynomial
+//! patch (equal weights) keeps W as the (0, 0)-degree constant.
+
+pub mod nurbs;
+
+use crate::bernstein::bivariate::Bernstein2;
+use crate::curve::RationalBezierCurve;
+use crate::math::Vec3;
+
+/// A rational tensor-product Bézier patch on \[0, 1\]² in 3D.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RationalBezierSurface {
+    /// Homogeneous coordinate numerators X_c.
+    x: [Bernstein2; 3],
+    /// Weight W (> 0); degree (0, 0) for a polynomial patch.
+    w: Bernstein2,
+}
+
+impl RationalBezierSurface {
+    /// The patch with control net `control_points[i][j]` (i runs with u,
+    /// degree m = rows - 1; j with v, degree n = columns - 1) and positive
+    /// weights (all 1 when `None`). Inputs are trusted (validated at the
+    /// document edge): a rectangular non-empty net, finite numbers.
+    pub fn new(control_points: &[Vec<Vec3>], weights: Option<&[Vec<f64>]>) -> Self {
+        let m = control_points.len() - 1;
+        let n = control_points[0].len() - 1;
+        let uniform = match weights {
+            None => true,
+            Some(w) => w.iter().flatten().all(|&x| x == w[0][0]),
+        };
+        let weight_at = |i: usize, j: usize| weights.map_or(1.0, |w| w[i][j]);
+        let coord = |c: usize| -> Bernstein2 {
+            let mut v = Vec::with_capacity((m + 1) * (n + 1));
+            for i in 0..=m {
+                for j in 0..=n {
+                    let p = control_points[i][j][c];
+                    v.push(if uniform { p } else { weight_at(i, j) * p });
+                }
+            }
+            Bernstein2::new(m, n, v)
+        };
+        let x = [coord(0), coord(1), coord(2)];
+        let w = if uniform {
+            Bernstein2::constant(1.0, 0, 0)
+        } else {
+            let mut v = Vec::with_capacity((m + 1) * (n + 1));
+            for i in 0..=m {
+                for j in 0..=n {
+                    v.push(weight_at(i, j));
+                }
+            }
+            Bernstein2::new(m, n, v)
+        };
+        Self { x, w }
+    }
+
+    /// From homogeneous numerators and the weight (same degrees, or W of
+    /// degree (0, 0)).
+    pub fn from_homogeneous(x: [Bernstein2; 3], w: Bernstein2) -> Self {
+        Self { x, w }
+    }
+
+    /// Degree in u.
+    pub fn degree_u(&self) -> usize {
+        self.x[0].degree_u()
+    }
+
+    /// Degree in v.
+    pub fn degree_v(&self) -> usize {
+        self.x[0].degree_v()
+    }
+
+    /// True when W is constant.
+    pub fn is_polynomial(&self) -> bool {
+        self.w.degree_u() == 0 && self.w.degree_v() == 0
+    }
+
+    /// Homogeneous numerators X_c.
+    pub fn numerators(&self) -> &[Bernstein2; 3] {
+        &self.x
+    }
+
+    /// The weight W.
+    pub fn weight(&self) -> &Bernstein2 {
+        &self.w
+    }
+
+    fn weight_at(&self, i: usize, j: usize) -> f64 {
+        if self.is_polynomial() {
+            self.w.coeff(0, 0)
+        } else {
+            self.w.coeff(i, j)
+        }
+    }
+
+    /// The control net P_ij (rows run with u).
+    pub fn control_points(&self) -> Vec<Vec<Vec3>> {
+        (0..=self.degree_u())
+            .map(|i| {
+                (0..=self.degree_v())
+                    .map(|j| {
+                        let w = self.weight_at(i, j);
+                        [self.x[0].coeff(i, j) / w, self.x[1].coeff(i, j) / w, self.x[2].coeff(i, j) / w]
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// S(u, v).
+    pub fn eval(&self, u: f64, v: f64) -> Vec3 {
+        let w = self.w.eval(u, v);
+        [self.x[0].eval(u, v) / w, self.x[1].eval(u, v) / w, self.x[2].eval(u, v) / w]
+    }
+
+    /// (∂S/∂u, ∂S/∂v) at (u, v), by the quotient rule.
+    pub fn partials(&self, u: f64, v: f64) -> (Vec3, Vec3) {
+        let w = self.w.eval(u, v);
+        let (wu, wv) = (self.w.derivative_u().eval(u, v), self.w.derivative_v().eval(u, v));
+        let mut su = [0.0; 3];
+        let mut sv = [0.0; 3];
+        for c in 0..3 {
+            let x = self.x[c].eval(u, v);
+            su[c] = (self.x[c].derivative_u().eval(u, v) * w - x * wu) / (w * w);
+            sv[c] = (self.x[c].derivative_v().eval(u, v) * w - x * wv) / (w * w);
+        }
+        (su, sv)
+    }
+
+    /// The sub-patch on \[u0, u1\] × \[v0, v1\] as a patch on \[0, 1\]².
+    pub fn restrict(&self, u0: f64, u1: f64, v0: f64, v1: f64) -> RationalBezierSurface {
+        let w = if self.is_polynomial() { self.w.clone() } else { self.w.restrict(u0, u1, v0, v1) };
+        Self { x: [self.x[0].restrict(u0, u1, v0, v1), self.x[1].restrict(u0, u1, v0, v1), self.x[2].restrict(u0, u1, v0, v1)], w }
+    }
+
+    /// The iso-parameter curve u = const, as a rational Bézier curve in v.
+    pub fn iso_u(&self, u: f64) -> RationalBezierCurve {
+        let x = [self.x[0].at_u(u), self.x[1].at_u(u), self.x[2].at_u(u)];
+        RationalBezierCurve::from_homogeneous(x, self.w.at_u(u), 3)
+    }
+
+    /// The iso-parameter curve v = const, as a rational Bézier curve in u.
+    pub fn iso_v(&self, v: f64) -> RationalBezierCurve {
+        let x = [self.x[0].at_v(v), self.x[1].at_v(v), self.x[2].at_v(v)];
+        RationalBezierCurve::from_homogeneous(x, self.w.at_v(v), 3)
+    }
+
+    /// Axis-aligned box of the control net (it contains the patch).
+    pub fn control_box(&self) -> (Vec3, Vec3) {
+        let pts: Vec<Vec3> = self.control_points().into_iter().flatten().collect();
+        crate::math::bounding_box(&pts)
+    }
+}
+
+/// One patch of a surface and where it sits in the surface's parameters.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SurfacePatch {
+    /// The patch on \[0, 1\]².
+    pub bezier: RationalBezierSurface,
+    /// Surface u at local u = 0 and 1.
+    pub u_range: [f64; 2],
+    /// Surface v at local v = 0 and 1.
+    pub v_range: [f64; 2],
+}
+
+impl SurfacePatch {
+    /// Surface parameters of local (s, t).
+    pub fn to_surface_params(&self, s: f64, t: f64) -> [f64; 2] {
+        let [u0, u1] = self.u_range;
+        let [v0, v1] = self.v_range;
+        [if s >= 1.0 { u1 } else { u0 + s * (u1 - u0) }, if t >= 1.0 { v1 } else { v0 + t * (v1 - v0) }]
+    }
+}
+
+/// A surface made of rational Bézier patches.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Surface {
+    /// The patches.
+    pub patches: Vec<SurfacePatch>,
+}
+
+impl Surface {
+    /// A single Bézier patch on \[0, 1\]².
+    pub fn from_bezier(bezier: RationalBezierSurface) -> Self {
+        Self { patches: vec![SurfacePatch { bezier, u_range: [0.0, 1.0], v_range: [0.0, 1.0] }] }
+    }
+
+    /// All control points of all patches.
+    pub fn control_points(&self) -> Vec<Vec3> {
+        self.patches.iter().flat_map(|p| p.bezier.control_points().into_iter().flatten()).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The exact octant of the unit sphere as a rational biquadratic patch
+    /// (degenerate at the pole).
+    fn octant() -> RationalBezierSurface {
+        let s = std::f64::consts::FRAC_1_SQRT_2;
+        let arc = [[1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]];
+        let aw = [1.0, s, 1.0];
+        let pts: Vec<Vec<Vec3>> = (0..3)
+            .map(|i| {
+                (0..3)
+                    .map(|j| {
+                        let p = arc[j];
+                        match i {
+                            0 => p,
+                            1 => [p[0], p[1], 1.0],
+                            _ => [0.0, 0.0, 1.0],
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        let w: Vec<Vec<f64>> = (0..3).map(|i| (0..3).map(|j| aw[i] * aw[j]).collect()).collect();
+        RationalBezierSurface::new(&pts, Some(&w))
+    }
+
+    #[test]
+    fn the_octant_lies_on_the_unit_sphere() {
+        let o = octant();
+        for i in 0..=10 {
+            for j in 0..=10 {
+                let p = o.eval(i as f64 / 10.0, j as f64 / 10.0);
+                assert!((crate::math::norm(&p) - 1.0).abs() < 1e-14);
+            }
+        }
+        let (su, sv) = o.partials(0.3, 0.6);
+        let p = o.eval(0.3, 0.6);
+        assert!(crate::math::dot(&su, &p).abs() < 1e-13 && crate::math::dot(&sv, &p).abs() < 1e-13);
+        let r = o.restrict(0.2, 0.5, 0.1, 0.9);
+        assert!(crate::math::dist(&r.eval(0.5, 0.5), &o.eval(0.35, 0.5)) < 1e-14);
+        let c = o.iso_u(0.4);
+        assert!(crate::math::dist(&c.eval(0.7), &o.eval(0.4, 0.7)) < 1e-14);
+        let c = o.iso_v(0.4);
+        assert!(crate::math::dist(&c.eval(0.7), &o.eval(0.7, 0.4)) < 1e-14);
+    }
+}
