@@ -574,61 +574,69 @@ fn eval_with_derivative_coeffs(c: &[f64], t: f64) -> (f64, f64) {
 /// (a triple root, a touching found from both sides) and are reported once,
 /// as a crossing when p changes sign across the cluster, else as a touching.
 fn finish(out: &mut Roots, p: &Bernstein, envelope: Option<&Bernstein>, opts: &RootOptions) {
-    out.roots.sort_by(|x, y| x.t.total_cmp(&y.t));
     let merge = 2.0 * opts.param_tol;
-    let mut merged: Vec<Root> = Vec::with_capacity(out.roots.len());
-    for r in out.roots.drain(..) {
-        match merged.last_mut() {
-            Some(last) if r.t - last.t <= merge => {
-                // One zero found twice (from both sides of a split): keep a crossing over a touching.
-                if last.tangent && !r.tangent {
-                    *last = r;
-                }
+    let roots = &mut out.roots;
+    roots.sort_by(|x, y| x.t.total_cmp(&y.t));
+    // One zero found twice (from both sides of a split): keep a crossing over a touching.
+    roots.dedup_by(|r, last| {
+        let same = r.t - last.t <= merge;
+        if same && last.tangent && !r.tangent {
+            *last = *r;
+        }
+        same
+    });
+    if !out.zero_intervals.is_empty() {
+        let intervals = &mut out.zero_intervals;
+        intervals.sort_by(|x, y| x[0].total_cmp(&y[0]));
+        intervals.dedup_by(|iv, last| {
+            let joined = iv[0] <= last[1] + merge;
+            if joined {
+                last[1] = last[1].max(iv[1]);
             }
-            _ => merged.push(r),
-        }
+            joined
+        });
+        // Zeros inside a zero stretch are part of it.
+        roots.retain(|r| !intervals.iter().any(|iv| r.t >= iv[0] - merge && r.t <= iv[1] + merge));
     }
-    out.zero_intervals.sort_by(|x, y| x[0].total_cmp(&y[0]));
-    let mut intervals: Vec<[f64; 2]> = Vec::new();
-    for iv in out.zero_intervals.drain(..) {
-        match intervals.last_mut() {
-            Some(last) if iv[0] <= last[1] + merge => last[1] = last[1].max(iv[1]),
-            _ => intervals.push(iv),
-        }
+    if roots.len() < 2 {
+        return;
     }
-    // Zeros inside a zero stretch are part of it.
-    merged.retain(|r| !intervals.iter().any(|iv| r.t >= iv[0] - merge && r.t <= iv[1] + merge));
-    let mut clustered: Vec<Root> = Vec::with_capacity(merged.len());
+    let mut clustered: Vec<Root> = Vec::with_capacity(roots.len());
     let mut i = 0;
-    while i < merged.len() {
+    while i < roots.len() {
         let mut j = i;
-        while j + 1 < merged.len() && indistinct(p, envelope, opts, merged[j].t, merged[j + 1].t) {
+        while j + 1 < roots.len() && indistinct(p, envelope, opts, roots[j].t, roots[j + 1].t) {
             j += 1;
         }
         if j == i {
-            clustered.push(merged[i]);
+            clustered.push(roots[i]);
         } else {
-            let left = if i == 0 { 0.0 } else { 0.5 * (merged[i - 1].t + merged[i].t) };
-            let right = if j + 1 == merged.len() { 1.0 } else { 0.5 * (merged[j].t + merged[j + 1].t) };
+            let left = if i == 0 { 0.0 } else { 0.5 * (roots[i - 1].t + roots[i].t) };
+            let right = if j + 1 == roots.len() { 1.0 } else { 0.5 * (roots[j].t + roots[j + 1].t) };
             let crossing = p.eval(left) * p.eval(right) < 0.0;
             // Report the cluster where it crosses, if one of its zeros is a
             // crossing (its location is sharp); else at its middle.
-            let t = match merged[i..=j].iter().find(|r| !r.tangent) {
+            let t = match roots[i..=j].iter().find(|r| !r.tangent) {
                 Some(r) if crossing => r.t,
-                _ => 0.5 * (merged[i].t + merged[j].t),
+                _ => 0.5 * (roots[i].t + roots[j].t),
             };
             clustered.push(Root { t, tangent: !crossing });
         }
         i = j + 1;
     }
     out.roots = clustered;
-    out.zero_intervals = intervals;
 }
 
 /// True when |p| stays within tolerance all the way between zeros at t0 < t1.
 fn indistinct(p: &Bernstein, envelope: Option<&Bernstein>, opts: &RootOptions, t0: f64, t1: f64) -> bool {
     let mid = 0.5 * (t0 + t1);
     let env_mid = envelope.map_or(0.0, |e| e.eval(mid));
+    // Quick rejection with the roundoff of the whole polynomial (larger than
+    // any piece's): most neighbouring zeros are plainly apart.
+    let global_roundoff = ROUNDOFF_ULPS * f64::EPSILON * p.coeffs().len() as f64 * p.max_abs();
+    if p.eval(mid).abs() > opts.value_tol + env_mid + global_roundoff {
+        return false;
+    }
     let piece = Piece {
         c: Coeffs::from_slice(p.restrict(t0, t1).coeffs()),
         e: envelope.map(|e| Coeffs::from_slice(e.restrict(t0, t1).coeffs())).unwrap_or_default(),
