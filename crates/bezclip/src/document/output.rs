@@ -8,7 +8,7 @@
 use serde_json::{Map, Value};
 
 use crate::query::dispatch::Answer;
-use crate::query::{DistanceResult, ExtremaResult, IntersectResult, Place, TouchesResult};
+use crate::query::{DistanceResult, ExtremaResult, IntersectResult, Place, SurfaceIntersectResult, TouchesResult};
 
 /// Converts answers to JSON for one query; remembers the first non-finite
 /// number met.
@@ -105,6 +105,24 @@ impl Writer {
                     let iv = inside.iter().enumerate().map(|(i, iv)| self.nums(iv, &format!("inside[{i}]"))).collect();
                     m.insert("inside".into(), Value::Array(iv));
                 }
+            }
+            Answer::SurfaceIntersect(SurfaceIntersectResult { intersects, points, curves }) => {
+                m.insert("intersects".into(), Value::Bool(*intersects));
+                let cs = curves
+                    .iter()
+                    .enumerate()
+                    .map(|(i, c)| {
+                        let mut o = Map::new();
+                        let uv = c.uv.iter().enumerate().map(|(k, p)| self.nums(p, &format!("curves[{i}].uv[{k}]"))).collect();
+                        let xyz = c.xyz.iter().enumerate().map(|(k, p)| self.nums(p, &format!("curves[{i}].xyz[{k}]"))).collect();
+                        o.insert("uv".into(), Value::Array(uv));
+                        o.insert("xyz".into(), Value::Array(xyz));
+                        o.insert("closed".into(), Value::Bool(c.closed));
+                        Value::Object(o)
+                    })
+                    .collect();
+                m.insert("curves".into(), Value::Array(cs));
+                m.insert("points".into(), self.places(points, "points"));
             }
             Answer::Extrema(ExtremaResult { extrema, min, max }) => {
                 m.insert("extrema".into(), self.places(extrema, "extrema"));

@@ -118,6 +118,39 @@ pub struct IntersectResult {
     pub inside: Vec<[f64; 2]>,
 }
 
+/// One intersection curve: a polyline on the surface, in parameters and in
+/// space, vertex for vertex.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct IntersectionCurve {
+    /// Surface parameters (u, v) of the vertices.
+    pub uv: Vec<[f64; 2]>,
+    /// The points S(u, v).
+    pub xyz: Vec<Vec3>,
+    /// True when the curve closes (the last vertex joins the first, which
+    /// is not repeated).
+    pub closed: bool,
+}
+
+/// Answer of `intersect` for a surface: curves and touching points.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct SurfaceIntersectResult {
+    /// True when the shapes share a point (a curve, a touching, or a part
+    /// of the surface inside the ball).
+    pub intersects: bool,
+    /// Isolated touchings (`tangent: true`), sorted by (u, v).
+    pub points: Vec<Place>,
+    /// The intersection curves.
+    pub curves: Vec<IntersectionCurve>,
+}
+
+impl SurfaceIntersectResult {
+    /// The curve-style result: `intersects` and `points` (the curves are
+    /// not carried).
+    pub fn to_intersect_result(&self) -> IntersectResult {
+        IntersectResult { intersects: self.intersects, points: self.points.clone(), inside: Vec::new() }
+    }
+}
+
 /// Answer of `extrema`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ExtremaResult {
