@@ -499,16 +499,22 @@ fn a_swapped_pair_gets_a_hint() {
 }
 
 #[test]
-fn placeholder_surfaces_never_reach_a_kernel() {
+fn surfaces_without_patches_never_reach_a_kernel() {
     let grid = json!([[[0, 0, 0], [0, 1, 0]], [[1, 0, 0], [1, 1, 1]]]);
     let mut d = good(&json!({
         "version": 1,
         "shapes": { "b": { "type": "bezier_surface", "points": grid }, "p": { "type": "point", "at": [0, 0, 1] } },
         "queries": []
     }));
-    d.queries.push(QuerySpec { id: "x".into(), op: Op::Distance, a: "b".into(), b: "p".into() });
+    d.shapes.insert("empty".into(), bezclip::shape::Shape::Surface(bezclip::surface::Surface { patches: Vec::new() }));
+    d.queries.push(QuerySpec { id: "x".into(), op: Op::Distance, a: "empty".into(), b: "p".into() });
+    d.queries.push(QuerySpec { id: "y".into(), op: Op::Distance, a: "b".into(), b: "p".into() });
     let out = run(&d);
     assert!(out["results"][0]["error"].is_string(), "{out}");
+    // The bilinear patch z = u·v (x = u, y = v) is 1 from (0, 0, 1) at its corner (0, 0).
+    let r = &out["results"][1];
+    assert!(r.get("error").is_none(), "{out}");
+    assert!((r["distance"].as_f64().unwrap() - 1.0).abs() < 1e-12, "{r}");
 }
 
 #[test]

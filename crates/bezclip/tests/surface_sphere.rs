@@ -22,8 +22,9 @@
 //!
 //! `touches` is checked on every case: never false where the shapes meet.
 
-use bezclip::query::intersection::intersection_surface_sphere::{intersection_surface_sphere, SurfaceIntersectResult};
+use bezclip::query::intersection::intersection_surface_sphere::intersection_surface_sphere;
 use bezclip::query::touches::touches_surface_sphere::{sphere_test_numerator_surface, touches_surface_sphere};
+use bezclip::query::SurfaceIntersectResult;
 use bezclip::query::{QueryOptions, QueryStats};
 use bezclip::shape::{Shape, Sphere};
 use bezclip::surface::{RationalBezierSurface, Surface};

@@ -56,8 +56,8 @@ impl Bernstein2 {
     /// p(u, v): de Casteljau in v along each row, then in u.
     pub fn eval(&self, u: f64, v: f64) -> f64 {
         let nv = self.degree_v + 1;
-        let col: Vec<f64> = (0..=self.degree_u).map(|i| Bernstein::new(&self.coeffs[i * nv..(i + 1) * nv]).eval(v)).collect();
-        Bernstein::new(&col).eval(u)
+        let col: super::Coeffs = self.coeffs.chunks(nv).map(|row| super::eval_coeffs(row, v)).collect();
+        super::eval_coeffs(&col, u)
     }
 
     /// The univariate polynomial in u along the row of fixed v (an iso-curve).
@@ -232,12 +232,332 @@ pub fn tensor(p: &Bernstein, q: &Bernstein) -> Bernstein2 {
     Bernstein2::new(p.degree(), q.degree(), c)
 }
 
+// ---------------------------------------------------------------------------
+// Operations for the bivariate clipping solver and the surface kernels.
+
+impl Bernstein2 {
+    /// Mutable row-major coefficients.
+    pub fn coeffs_mut(&mut self) -> &mut [f64] {
+        &mut self.coeffs
+    }
+
+    /// Row i (fixed i, j = 0..n): the coefficients along v.
+    pub fn row(&self, i: usize) -> &[f64] {
+        let nv = self.degree_v + 1;
+        &self.coeffs[i * nv..(i + 1) * nv]
+    }
+
+    /// max |c_ij|: a bound of |p| on the square and the scale of its roundoff.
+    pub fn max_abs(&self) -> f64 {
+        self.coeffs.iter().fold(0.0, |m, c| m.max(c.abs()))
+    }
+
+    /// The polynomial with coefficients |c_ij| (a coefficientwise bound of
+    /// |p|, the usual carrier of roundoff bounds: |p·q| <= |p|·|q|).
+    pub fn abs(&self) -> Bernstein2 {
+        Bernstein2::new(self.degree_u, self.degree_v, self.coeffs.iter().map(|c| c.abs()).collect())
+    }
+
+    /// A coefficientwise bound of the terms of ∂p/∂u: m·(|c_ij| + |c_i+1,j|)
+    /// at degrees (m - 1, n). It bounds |∂p/∂u| and the differences
+    /// m·(c_i+1,j - c_ij) err by up to an ulp of it, so it carries roundoff
+    /// bounds through a derivative.
+    pub fn derivative_u_bound(&self) -> Bernstein2 {
+        let (m, n) = (self.degree_u, self.degree_v);
+        if m == 0 {
+            return Bernstein2::constant(0.0, 0, n);
+        }
+        let nv = n + 1;
+        let mf = m as f64;
+        let c = (0..m)
+            .flat_map(|i| (0..nv).map(move |j| (i, j)))
+            .map(|(i, j)| mf * (self.coeffs[i * nv + j].abs() + self.coeffs[(i + 1) * nv + j].abs()))
+            .collect();
+        Bernstein2::new(m - 1, n, c)
+    }
+
+    /// The bound of [`Bernstein2::derivative_u_bound`] for ∂p/∂v, at degrees
+    /// (m, n - 1).
+    pub fn derivative_v_bound(&self) -> Bernstein2 {
+        let (m, n) = (self.degree_u, self.degree_v);
+        if n == 0 {
+            return Bernstein2::constant(0.0, m, 0);
+        }
+        let nv = n + 1;
+        let nf = n as f64;
+        let c = (0..=m)
+            .flat_map(|i| (0..n).map(move |j| (i, j)))
+            .map(|(i, j)| nf * (self.coeffs[i * nv + j].abs() + self.coeffs[i * nv + j + 1].abs()))
+            .collect();
+        Bernstein2::new(m, n - 1, c)
+    }
+
+    /// (p, ∂p/∂u, ∂p/∂v) at (u, v) in one pass, without forming the
+    /// derivative nets: de Casteljau with derivative along each row (in v),
+    /// then along the column of row values (p, p_u) and of row derivatives
+    /// (p_v).
+    pub fn eval_with_gradient(&self, u: f64, v: f64) -> (f64, f64, f64) {
+        let m = self.degree_u;
+        let mut vals = super::Coeffs::with_capacity(m + 1);
+        let mut dvs = super::Coeffs::with_capacity(m + 1);
+        for i in 0..=m {
+            let (p, dp) = eval_slice_with_derivative(self.row(i), v);
+            vals.push(p);
+            dvs.push(dp);
+        }
+        let (p, pu) = eval_slice_with_derivative(&vals, u);
+        let pv = super::eval_coeffs(&dvs, u);
+        (p, pu, pv)
+    }
+
+    /// The mean of (∂p/∂u, ∂p/∂v) over the square, exactly:
+    /// ∫∫ p_u = ∫ (p(1, v) - p(0, v)) dv = mean_j c_mj - mean_j c_0j (each
+    /// B_j^n integrates to 1/(n + 1)), and likewise in v. O(m + n); a cheap
+    /// stand-in for the gradient at the center on a small square.
+    pub fn mean_gradient(&self) -> (f64, f64) {
+        let (m, nv) = (self.degree_u, self.degree_v + 1);
+        let mean = |it: &mut dyn Iterator<Item = f64>, count: usize| it.sum::<f64>() / count as f64;
+        let pu = if m == 0 { 0.0 } else { mean(&mut self.row(m).iter().copied(), nv) - mean(&mut self.row(0).iter().copied(), nv) };
+        let pv = if nv == 1 {
+            0.0
+        } else {
+            mean(&mut (0..=m).map(|i| self.coeffs[i * nv + nv - 1]), m + 1) - mean(&mut (0..=m).map(|i| self.coeffs[i * nv]), m + 1)
+        };
+        (pu, pv)
+    }
+
+    /// Restricts p in u to \[a, b\] ⊆ \[0, 1\] (v untouched), in place:
+    /// de Casteljau in u with whole rows as the points (vectorizes along v).
+    pub fn restrict_u_in_place(&mut self, a: f64, b: f64) {
+        if (a <= 0.0 && b >= 1.0) || self.degree_u == 0 {
+            return;
+        }
+        restrict_rows(&mut self.coeffs, self.degree_v + 1, a, b);
+    }
+
+    /// Restricts p in v to \[a, b\] ⊆ \[0, 1\] (u untouched), in place:
+    /// the net is transposed, restricted along its rows as in
+    /// [`Bernstein2::restrict_u_in_place`], and transposed back.
+    pub fn restrict_v_in_place(&mut self, a: f64, b: f64) {
+        if (a <= 0.0 && b >= 1.0) || self.degree_v == 0 {
+            return;
+        }
+        let (mu, nv) = (self.degree_u + 1, self.degree_v + 1);
+        let mut t = vec![0.0; mu * nv];
+        for i in 0..mu {
+            for j in 0..nv {
+                t[j * mu + i] = self.coeffs[i * nv + j];
+            }
+        }
+        restrict_rows(&mut t, mu, a, b);
+        for i in 0..mu {
+            for j in 0..nv {
+                self.coeffs[i * nv + j] = t[j * mu + i];
+            }
+        }
+    }
+
+    /// a·p + b·q for p and q of the same degrees (a coefficientwise
+    /// combination: no elevation).
+    ///
+    /// # Panics
+    /// If the degrees differ.
+    pub fn combine(a: f64, p: &Bernstein2, b: f64, q: &Bernstein2) -> Bernstein2 {
+        assert!(p.degree_u == q.degree_u && p.degree_v == q.degree_v, "combine needs equal degrees");
+        Bernstein2::new(p.degree_u, p.degree_v, p.coeffs.iter().zip(&q.coeffs).map(|(x, y)| a * x + b * y).collect())
+    }
+
+    /// The same polynomial written at degrees (du, dv) >= its own.
+    ///
+    /// # Panics
+    /// If a target degree is below the current one.
+    pub fn elevate_to(&self, du: usize, dv: usize) -> Bernstein2 {
+        assert!(du >= self.degree_u && dv >= self.degree_v, "cannot elevate to a lower degree");
+        self.elevate(du - self.degree_u, dv - self.degree_v)
+    }
+}
+
+/// Restricts a polynomial whose Bernstein "coefficients" are the rows of
+/// `c` (rows of `len` values) to \[a, b\] ⊆ \[0, 1\], in place: the steps of
+/// [`super::restrict_in_place`] with each scalar operation done on a whole
+/// row.
+fn restrict_rows(c: &mut [f64], len: usize, a: f64, b: f64) {
+    let rows = c.len() / len;
+    let n = rows - 1;
+    // Row k-1 and row k as (read, write) slices.
+    let lerp = |c: &mut [f64], dst: usize, src: usize, s: f64, t: f64| {
+        // row[dst] = s·row[min] + t·row[max] for adjacent rows dst, src.
+        let (lo, hi) = if dst < src { (dst, src) } else { (src, dst) };
+        let (head, tail) = c.split_at_mut(hi * len);
+        let x = &mut head[lo * len..(lo + 1) * len];
+        let y = &mut tail[..len];
+        if dst < src {
+            for (p, q) in x.iter_mut().zip(y.iter()) {
+                *p = s * *p + t * q;
+            }
+        } else {
+            for (p, q) in y.iter_mut().zip(x.iter()) {
+                *p = s * q + t * *p;
+            }
+        }
+    };
+    if b < 1.0 {
+        // Keep [0, b]: level r replaces row k (k >= r, highest first) by
+        // (1 - b)·row[k-1] + b·row[k].
+        let s = 1.0 - b;
+        for r in 1..=n {
+            for k in (r..=n).rev() {
+                lerp(c, k, k - 1, s, b);
+            }
+        }
+    }
+    if a > 0.0 {
+        // Keep [a/b, 1] of it: row[k] = (1 - t)·row[k] + t·row[k+1], k < level.
+        let t = a / b;
+        let s = 1.0 - t;
+        for m in (1..=n).rev() {
+            for k in 0..m {
+                lerp(c, k, k + 1, s, t);
+            }
+        }
+    }
+}
+
+/// (p(t), p'(t)) of a coefficient slice by one de Casteljau pass.
+fn eval_slice_with_derivative(c: &[f64], t: f64) -> (f64, f64) {
+    let n = c.len() - 1;
+    if n == 0 {
+        return (c[0], 0.0);
+    }
+    let s = 1.0 - t;
+    let mut b = super::Coeffs::from_slice(c);
+    for r in (2..=n).rev() {
+        for k in 0..r {
+            b[k] = s * b[k] + t * b[k + 1];
+        }
+    }
+    (s * b[0] + t * b[1], n as f64 * (b[1] - b[0]))
+}
+
+/// N_u·W - N·W_u: the numerator of ∂(N/W)/∂u (the bivariate quotient rule;
+/// ∂(N/W)/∂u = this / W²). With W of degree (0, 0) (a polynomial patch)
+/// this is N_u·W at degrees (m - 1, n); otherwise both products are at
+/// degrees (m + m' - 1, n + n').
+pub fn quotient_rule_numerator_u(num: &Bernstein2, den: &Bernstein2) -> Bernstein2 {
+    if den.degree_u == 0 && den.degree_v == 0 {
+        return num.derivative_u().scale(den.coeffs[0]);
+    }
+    let a = dot(std::slice::from_ref(&num.derivative_u()), std::slice::from_ref(den));
+    let b = dot(std::slice::from_ref(num), std::slice::from_ref(&den.derivative_u()));
+    Bernstein2::combine(1.0, &a, -1.0, &b)
+}
+
+/// N_v·W - N·W_v: the numerator of ∂(N/W)/∂v (see
+/// [`quotient_rule_numerator_u`]).
+pub fn quotient_rule_numerator_v(num: &Bernstein2, den: &Bernstein2) -> Bernstein2 {
+    if den.degree_u == 0 && den.degree_v == 0 {
+        return num.derivative_v().scale(den.coeffs[0]);
+    }
+    let a = dot(std::slice::from_ref(&num.derivative_v()), std::slice::from_ref(den));
+    let b = dot(std::slice::from_ref(num), std::slice::from_ref(&den.derivative_v()));
+    Bernstein2::combine(1.0, &a, -1.0, &b)
+}
+
+/// Σ_c x_c · y_c of two lists of tensor-product polynomials (all x_c of one
+/// pair of degrees, all y_c of another), accumulated in the scaled basis
+/// C(m,i)C(n,j) and normalized once: the form of S_u·(S - Q) and |S - Q|².
+///
+/// # Panics
+/// If the lists differ in length or their degrees differ within a list.
+pub fn dot(x: &[Bernstein2], y: &[Bernstein2]) -> Bernstein2 {
+    assert_eq!(x.len(), y.len(), "dot needs lists of the same length");
+    let (m1, n1) = (x[0].degree_u, x[0].degree_v);
+    let (m2, n2) = (y[0].degree_u, y[0].degree_v);
+    assert!(
+        x.iter().all(|p| p.degree_u == m1 && p.degree_v == n1) && y.iter().all(|p| p.degree_u == m2 && p.degree_v == n2),
+        "dot needs equal degrees within each list"
+    );
+    let (m, n) = (m1 + m2, n1 + n2);
+    let nv = n + 1;
+    let mut c = vec![0.0; (m + 1) * nv];
+    // Scaled coefficients once: a_ij = C(m1,i)C(n1,j)·x_ij, and likewise for y.
+    let scaled = |p: &Bernstein2, dm: usize, dn: usize| -> Vec<f64> {
+        let mut s = Vec::with_capacity(p.coeffs.len());
+        for i in 0..=dm {
+            for j in 0..=dn {
+                s.push(binomial(dm, i) * binomial(dn, j) * p.coeffs[i * (dn + 1) + j]);
+            }
+        }
+        s
+    };
+    let xs: Vec<Vec<f64>> = x.iter().map(|p| scaled(p, m1, n1)).collect();
+    let ys: Vec<Vec<f64>> = y.iter().map(|p| scaled(p, m2, n2)).collect();
+    for (a, b) in xs.iter().zip(&ys) {
+        for i1 in 0..=m1 {
+            for j1 in 0..=n1 {
+                let aij = a[i1 * (n1 + 1) + j1];
+                if aij == 0.0 {
+                    continue;
+                }
+                for i2 in 0..=m2 {
+                    let out = &mut c[(i1 + i2) * nv + j1..(i1 + i2) * nv + j1 + n2 + 1];
+                    let brow = &b[i2 * (n2 + 1)..(i2 + 1) * (n2 + 1)];
+                    for (o, bv) in out.iter_mut().zip(brow) {
+                        *o += aij * bv;
+                    }
+                }
+            }
+        }
+    }
+    for i in 0..=m {
+        let bi = binomial(m, i);
+        for j in 0..=n {
+            c[i * nv + j] /= bi * binomial(n, j);
+        }
+    }
+    Bernstein2::new(m, n, c)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn sample() -> Bernstein2 {
         Bernstein2::new(2, 1, vec![1.0, -0.5, 0.3, 2.0, -1.2, 0.8])
+    }
+
+    #[test]
+    fn quotient_rule_dot_gradient_and_in_place_restriction() {
+        let n = sample();
+        let w = Bernstein2::new(2, 1, vec![1.0, 0.5, 2.0, 0.7, 1.5, 0.9]);
+        let qu = quotient_rule_numerator_u(&n, &w);
+        let qv = quotient_rule_numerator_v(&n, &w);
+        let h = 1e-6;
+        let r = |u: f64, v: f64| n.eval(u, v) / w.eval(u, v);
+        let d = dot(&[n.clone(), w.clone()], &[w.clone(), n.clone()]);
+        for (u, v) in [(0.1, 0.2), (0.5, 0.5), (0.9, 0.33)] {
+            let ww = w.eval(u, v);
+            let fu = (r(u + h, v) - r(u - h, v)) / (2.0 * h);
+            let fv = (r(u, v + h) - r(u, v - h)) / (2.0 * h);
+            assert!((qu.eval(u, v) / (ww * ww) - fu).abs() < 1e-6);
+            assert!((qv.eval(u, v) / (ww * ww) - fv).abs() < 1e-6);
+            assert!((d.eval(u, v) - 2.0 * n.eval(u, v) * ww).abs() < 1e-12);
+            let (p, pu, pv) = n.eval_with_gradient(u, v);
+            assert!((p - n.eval(u, v)).abs() < 1e-14);
+            assert!((pu - n.derivative_u().eval(u, v)).abs() < 1e-12 && (pv - n.derivative_v().eval(u, v)).abs() < 1e-12);
+        }
+        let mut a = n.clone();
+        a.restrict_u_in_place(0.2, 0.7);
+        a.restrict_v_in_place(0.1, 0.9);
+        assert_eq!(a.coeffs().len(), n.coeffs().len());
+        let b = n.restrict(0.2, 0.7, 0.1, 0.9);
+        assert!(a.coeffs().iter().zip(b.coeffs()).all(|(x, y)| (x - y).abs() < 1e-14));
+        let pw = Bernstein2::constant(2.0, 0, 0);
+        let qp = quotient_rule_numerator_u(&n, &pw);
+        assert!((qp.eval(0.3, 0.4) - 2.0 * n.derivative_u().eval(0.3, 0.4)).abs() < 1e-14);
+        let bound = n.derivative_u_bound();
+        let du = n.derivative_u();
+        assert!(du.coeffs().iter().zip(bound.coeffs()).all(|(x, y)| x.abs() <= *y));
     }
 
     #[test]

@@ -38,6 +38,7 @@
 //! Reference: T. W. Sederberg and T. Nishita, "Curve intersection using
 //! Bézier clipping", CAD 22(9), 1990, doi:10.1016/0010-4485(90)90039-F.
 
+pub mod bivariate;
 pub mod hull;
 
 use crate::bernstein::{coeff_bounds, eval_coeffs, restrict_in_place, restrict_pair_in_place, Bernstein, Coeffs};

@@ -120,8 +120,12 @@ fn route(op: Op, a: &Shape, b: &Shape, opts: &QueryOptions, stats: &mut QuerySta
         (Op::Distance, S::Curve(c), S::Segment(l)) => go!(Distance, distance_curve_line::distance_curve_segment(c, l, opts, stats)),
         (Op::Intersect, S::Curve(c), S::Curve(d)) => go!(Intersect, intersection_curve_curve::intersection_curve_curve(c, d, opts, stats)),
         (Op::Distance, S::Curve(c), S::Curve(d)) => go!(Distance, distance_curve_curve::distance_curve_curve(c, d, opts, stats)),
+        (Op::Distance, S::Surface(f), S::Point(p)) => go!(Distance, distance_surface_point::distance_surface_point(f, &p.at, opts, stats)),
+        (Op::Extrema, S::Surface(f), S::Point(p)) => go!(Extrema, extrema_surface_point::extrema_surface_point(f, &p.at, opts, stats)),
         (Op::Touches, S::Surface(f), S::Sphere(s)) => quick!(touches_surface_sphere::touches_surface_sphere(f, s, opts)),
-        (Op::Intersect, S::Surface(f), S::Sphere(s)) => go!(SurfaceIntersect, intersection_surface_sphere::intersection_surface_sphere(f, s, opts, stats)),
+        (Op::Intersect, S::Surface(f), S::Sphere(s)) => {
+            go!(SurfaceIntersect, intersection_surface_sphere::intersection_surface_sphere(f, s, opts, stats))
+        }
         (Op::Touches, S::Curve(c), S::Ellipsoid(e)) => quick!(touches_curve_ellipsoid::touches_curve_ellipsoid(c, e, opts)),
         (Op::Intersect, S::Curve(c), S::Ellipsoid(e)) => {
             go!(Intersect, intersection_curve_ellipsoid::intersection_curve_ellipsoid(c, e, opts, stats))
