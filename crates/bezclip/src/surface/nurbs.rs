@@ -30,7 +30,7 @@
 //! numerically stable; it never divides by a weight.
 //!
 //! The curve module's insertion helper is private and works on 4-vectors, so
-//! [`span_bezier`] restates the same Boehm steps here, in place, for control
+//! `span_bezier` restates the same Boehm steps here, in place, for control
 //! points that are vectors of any length (it is the only duplicated insertion
 //! math; the two could share one crate-level helper).
 //!
