@@ -122,6 +122,7 @@ fn route(op: Op, a: &Shape, b: &Shape, opts: &QueryOptions, stats: &mut QuerySta
         (Op::Distance, S::Curve(c), S::Curve(d)) => go!(Distance, distance_curve_curve::distance_curve_curve(c, d, opts, stats)),
         (Op::Distance, S::Surface(f), S::Point(p)) => go!(Distance, distance_surface_point::distance_surface_point(f, &p.at, opts, stats)),
         (Op::Extrema, S::Surface(f), S::Point(p)) => go!(Extrema, extrema_surface_point::extrema_surface_point(f, &p.at, opts, stats)),
+        (Op::Distance, S::Surface(f), S::Sphere(s)) => go!(Distance, distance_surface_sphere::distance_surface_sphere(f, s, opts, stats)),
         (Op::Touches, S::Surface(f), S::Sphere(s)) => quick!(touches_surface_sphere::touches_surface_sphere(f, s, opts)),
         (Op::Intersect, S::Surface(f), S::Sphere(s)) => {
             go!(SurfaceIntersect, intersection_surface_sphere::intersection_surface_sphere(f, s, opts, stats))

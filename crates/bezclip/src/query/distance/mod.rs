@@ -7,3 +7,4 @@ pub mod distance_curve_plane;
 pub mod distance_curve_point;
 pub mod distance_curve_sphere;
 pub mod distance_surface_point;
+pub mod distance_surface_sphere;
