@@ -65,3 +65,28 @@ pub fn box_distance(lo: &Vec3, hi: &Vec3, q: &Vec3) -> f64 {
     }
     s.sqrt()
 }
+
+/// Orders a struct by one `f64` field, reversed, so that std's max-heap
+/// `BinaryHeap` pops the smallest key first (the frontier of a best-first
+/// search). Keys compare with `total_cmp`; equality is equality of keys.
+macro_rules! min_first_by {
+    ($node:ty, $key:ident) => {
+        impl PartialEq for $node {
+            fn eq(&self, other: &Self) -> bool {
+                self.$key == other.$key
+            }
+        }
+        impl Eq for $node {}
+        impl PartialOrd for $node {
+            fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+                Some(self.cmp(other))
+            }
+        }
+        impl Ord for $node {
+            fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+                other.$key.total_cmp(&self.$key)
+            }
+        }
+    };
+}
+pub(crate) use min_first_by;

@@ -82,7 +82,6 @@
 //! "Curve intersection using Bézier clipping", CAD 22(9), 1990,
 //! doi:10.1016/0010-4485(90)90039-F.
 
-use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 use crate::bernstein::bivariate::{tensor, Bernstein2};
@@ -236,22 +235,7 @@ struct Node {
     range: BoxRange,
 }
 
-impl PartialEq for Node {
-    fn eq(&self, other: &Self) -> bool {
-        self.key == other.key
-    }
-}
-impl Eq for Node {}
-impl PartialOrd for Node {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-impl Ord for Node {
-    fn cmp(&self, other: &Self) -> Ordering {
-        other.key.total_cmp(&self.key)
-    }
-}
+crate::math::min_first_by!(Node, key);
 
 /// The best pair of places so far.
 #[derive(Clone, Debug)]

@@ -146,23 +146,7 @@ struct Node {
     probe: Option<Probe>,
 }
 
-impl PartialEq for Node {
-    fn eq(&self, other: &Self) -> bool {
-        self.lb == other.lb
-    }
-}
-impl Eq for Node {}
-impl PartialOrd for Node {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-impl Ord for Node {
-    fn cmp(&self, other: &Self) -> Ordering {
-        // BinaryHeap is a max-heap: the smallest lower bound comes out first.
-        other.lb.total_cmp(&self.lb)
-    }
-}
+crate::math::min_first_by!(Node, lb);
 
 /// Most steps of the local minimization on one bracket.
 const LOCAL_STEPS: usize = 100;
