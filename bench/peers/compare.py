@@ -128,7 +128,7 @@ def tools_for(op, repeat, bezclip_cmd, peer_tol=None):
         rep += ["--tol", repr(peer_tol)]
     out = []
     bez = bezclip_cmd if os.path.isabs(bezclip_cmd) else os.path.join(REPO, bezclip_cmd)
-    out.append(("bezclip", ([bez, "query"], None) if os.path.exists(bez)
+    out.append(("bezclip", ([bez, "query", "--repeat", str(repeat)], None) if os.path.exists(bez)
                 else (None, "not built (%s)" % bezclip_cmd)))
     def peer(label, exe, extra):
         if os.path.exists(exe):
@@ -416,7 +416,8 @@ def main():
     head = ["# bezclip vs peers", "",
             "Wrong answers out of each workload's queries (1,000 each); medians and p90 of the "
             "per-query wall time in µs (each query: median over %d runs of each tool; the "
-            "peers also take a median of %d passes inside a run). Peer tolerance: %s."
+            "peers take a median of %d passes inside a run, and bezclip the same with "
+            "`query --repeat`). Peer tolerance: %s."
             % (a.runs, a.repeat, "%g" % a.peer_tol if a.peer_tol else "the document's"), ""]
     report = head + lines
     if notes:

@@ -39,6 +39,8 @@ Usage:
 
 Options:
   --pretty    indent the output
+  --repeat N  run each query N times and report the median wall time as
+              stats.micros (for benchmarks; the answers do not change)
   -h, --help  this text
 
 The document names shapes and asks questions about pairs of them:
@@ -133,9 +135,11 @@ fn print_text(text: &str) -> ExitCode {
 
 fn query(args: &[String]) -> ExitCode {
     let mut pretty = false;
+    let mut repeat = 1usize;
     let mut file: Option<&str> = None;
     let mut only_files = false;
-    for a in args {
+    let mut args = args.iter();
+    while let Some(a) = args.next() {
         match a.as_str() {
             s if only_files || s == "-" || !s.starts_with('-') => {
                 if let Some(f) = file {
@@ -145,6 +149,10 @@ fn query(args: &[String]) -> ExitCode {
             }
             "--" => only_files = true,
             "--pretty" => pretty = true,
+            "--repeat" => match args.next().and_then(|n| n.parse::<usize>().ok()).filter(|&n| (1..=10_000).contains(&n)) {
+                Some(n) => repeat = n,
+                None => return usage_error("--repeat needs a count from 1 to 10000"),
+            },
             "-h" | "--help" => return print_text(QUERY_HELP),
             s => return usage_error(&format!("unknown option '{s}' for query")),
         }
@@ -186,7 +194,7 @@ fn query(args: &[String]) -> ExitCode {
             return ExitCode::from(BAD_INPUT);
         }
     };
-    let value = document::run(&doc);
+    let value = document::run_timed(&doc, repeat);
     let text = if pretty { serde_json::to_string_pretty(&value) } else { serde_json::to_string(&value) };
     let Ok(text) = text else {
         eprintln!("bezclip: internal error: the results could not be written as JSON");

@@ -359,15 +359,23 @@ fn supports(op: Op, a: &Shape, b: &Shape) -> bool {
 /// non-finite number gets `"error": MESSAGE` instead of the answer's
 /// fields. Never panics; the output holds only finite numbers.
 pub fn run(doc: &Document) -> Value {
+    run_timed(doc, 1)
+}
+
+/// [`run`], running each query `repeat` times (at least once) in a row and
+/// reporting as `stats.micros` the median of those wall times: the warm
+/// figure benchmarks compare (the answer and the other stats are those of
+/// the last run; every run gives the same answer).
+pub fn run_timed(doc: &Document, repeat: usize) -> Value {
     let opts = QueryOptions::with_tolerance(doc.tolerance);
-    let results = doc.queries.iter().map(|q| run_one(doc, q, &opts)).collect();
+    let results = doc.queries.iter().map(|q| run_one(doc, q, &opts, repeat.max(1))).collect();
     let mut out = Map::new();
     out.insert("version".into(), Value::from(1));
     out.insert("results".into(), Value::Array(results));
     Value::Object(out)
 }
 
-fn run_one(doc: &Document, q: &QuerySpec, opts: &QueryOptions) -> Value {
+fn run_one(doc: &Document, q: &QuerySpec, opts: &QueryOptions, repeat: usize) -> Value {
     let mut m = Map::new();
     m.insert("id".into(), Value::from(q.id.as_str()));
     m.insert("op".into(), Value::from(q.op.as_str()));
@@ -384,9 +392,22 @@ fn run_one(doc: &Document, q: &QuerySpec, opts: &QueryOptions) -> Value {
         m.insert("stats".into(), stats_json(&stats, 0.0));
         return Value::Object(m);
     }
-    let start = Instant::now();
-    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| dispatch::run(q.op, a, b, opts, &mut stats)));
-    let micros = start.elapsed().as_secs_f64() * 1e6;
+    let mut times = Vec::with_capacity(repeat);
+    let mut outcome = None;
+    for _ in 0..repeat {
+        stats = QueryStats::default();
+        let start = Instant::now();
+        let once = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| dispatch::run(q.op, a, b, opts, &mut stats)));
+        times.push(start.elapsed().as_secs_f64() * 1e6);
+        let failed = !matches!(once, Ok(Ok(_)));
+        outcome = Some(once);
+        if failed {
+            break;
+        }
+    }
+    times.sort_by(|x, y| x.total_cmp(y));
+    let micros = times[times.len() / 2];
+    let outcome = outcome.expect("at least one run");
     let dim = doc.dim_of.get(&q.a).copied().unwrap_or(3).clamp(2, 3);
     match outcome {
         Ok(Ok(answer)) => {
