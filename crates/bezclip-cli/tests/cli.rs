@@ -254,3 +254,23 @@ fn every_bundled_example_runs_without_errors() {
         }
     }
 }
+
+#[test]
+fn repeat_times_each_query_without_changing_the_answers() {
+    let path = repo_file("examples/readme.json");
+    let once = output_document(&bezclip().args(["query", path.to_str().unwrap()]).output().unwrap());
+    let nine = output_document(&bezclip().args(["query", "--repeat", "9", path.to_str().unwrap()]).output().unwrap());
+    for (a, b) in once["results"].as_array().unwrap().iter().zip(nine["results"].as_array().unwrap()) {
+        let strip = |v: &serde_json::Value| {
+            let mut v = v.clone();
+            v.as_object_mut().unwrap().remove("stats");
+            v
+        };
+        assert_eq!(strip(a), strip(b));
+    }
+    for bad in ["0", "x", "100001"] {
+        let o = bezclip().args(["query", "--repeat", bad, path.to_str().unwrap()]).output().unwrap();
+        assert_eq!(o.status.code(), Some(2), "--repeat {bad}");
+        assert!(o.stdout.is_empty());
+    }
+}
