@@ -123,6 +123,8 @@ fn route(op: Op, a: &Shape, b: &Shape, opts: &QueryOptions, stats: &mut QuerySta
         (Op::Distance, S::Surface(f), S::Point(p)) => go!(Distance, distance_surface_point::distance_surface_point(f, &p.at, opts, stats)),
         (Op::Extrema, S::Surface(f), S::Point(p)) => go!(Extrema, extrema_surface_point::extrema_surface_point(f, &p.at, opts, stats)),
         (Op::Distance, S::Surface(f), S::Sphere(s)) => go!(Distance, distance_surface_sphere::distance_surface_sphere(f, s, opts, stats)),
+        (Op::Extrema, S::Surface(f), S::Plane(p)) => go!(Extrema, extrema_surface_plane::extrema_surface_plane(f, p, opts, stats)),
+        (Op::Distance, S::Surface(f), S::Plane(p)) => go!(Distance, distance_surface_plane::distance_surface_plane(f, p, opts, stats)),
         (Op::Touches, S::Surface(f), S::Sphere(s)) => quick!(touches_surface_sphere::touches_surface_sphere(f, s, opts)),
         (Op::Intersect, S::Surface(f), S::Sphere(s)) => {
             go!(SurfaceIntersect, intersection_surface_sphere::intersection_surface_sphere(f, s, opts, stats))
