@@ -301,7 +301,7 @@ fn kernel_distance(s: &Surface, q: &V3, tol: f64) -> (f64, Vec<f64>, V3, QuerySt
     let r = distance_surface_point(s, q, &QueryOptions::with_tolerance(tol), &mut stats)
         .unwrap_or_else(|e| panic!("distance failed at {q:?}: {e}"));
     let (a, _) = r.closest.clone().expect("a closest pair");
-    (r.distance, a.param, a.point, stats)
+    (r.distance, a.param.to_vec(), a.point, stats)
 }
 
 // ---------------------------------------------------------------------------

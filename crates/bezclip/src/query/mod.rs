@@ -64,12 +64,16 @@ impl ExtremumKind {
     }
 }
 
+/// Parameters of a place: \[t\] on a curve, \[u, v\] on a surface (inline,
+/// no allocation).
+pub type Params = smallvec::SmallVec<[f64; 2]>;
+
 /// A place on a shape (FORMAT.md PLACE).
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct Place {
     /// Curve parameter \[t\] or surface parameters \[u, v\]; empty for shapes
     /// without one (points, spheres).
-    pub param: Vec<f64>,
+    pub param: Params,
     /// The point.
     pub point: Vec3,
     /// Where it is a touching rather than a crossing (intersections only).
@@ -90,7 +94,7 @@ impl Place {
 
     /// A point at curve parameter t.
     pub fn on_curve(t: f64, point: Vec3) -> Self {
-        Self { param: vec![t], point, ..Default::default() }
+        Self { param: smallvec::smallvec![t], point, ..Default::default() }
     }
 }
 

@@ -284,7 +284,7 @@ pub(crate) fn patch_edges(patch: &RationalBezierSurface) -> [PatchEdge; 4] {
 
 /// A place on a patch at local (s, t).
 pub(crate) fn place_on_patch(patch: &SurfacePatch, s: f64, t: f64) -> Place {
-    Place { param: patch.to_surface_params(s, t).to_vec(), point: patch.bezier.eval(s, t), ..Default::default() }
+    Place { param: crate::query::Params::from_slice(&patch.to_surface_params(s, t)), point: patch.bezier.eval(s, t), ..Default::default() }
 }
 
 /// D = |S - Q|² at local (u, v).

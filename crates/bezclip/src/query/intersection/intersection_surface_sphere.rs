@@ -190,7 +190,8 @@ pub fn intersection_surface_sphere_with_chord_tolerance(
             }
         }
         for (uv, xyz, gap) in points {
-            let mut p = Place { param: patch.to_surface_params(uv[0], uv[1]).to_vec(), point: xyz, ..Default::default() };
+            let mut p =
+                Place { param: crate::query::Params::from_slice(&patch.to_surface_params(uv[0], uv[1])), point: xyz, ..Default::default() };
             p.tangent = Some(true);
             candidates.push((p, gap));
         }
