@@ -104,29 +104,6 @@ pub struct PlaneSystem {
     pub options: BivariateOptions,
 }
 
-/// max |S_u|, max |S_v| estimated from the net (m·ρ·|ΔP|, ρ the weight
-/// ratio): exact at the ends of each iso-curve.
-fn net_speeds(patch: &RationalBezierSurface) -> (f64, f64) {
-    let p = patch.control_points();
-    let (m, n) = (patch.degree_u(), patch.degree_v());
-    let w = patch.weight();
-    let weight = |i: usize, j: usize| if patch.is_polynomial() { w.coeffs()[0] } else { w.coeff(i, j) };
-    let (mut su, mut sv) = (0.0f64, 0.0f64);
-    for i in 0..=m {
-        for j in 0..=n {
-            if i < m {
-                let rho = (weight(i + 1, j) / weight(i, j)).max(weight(i, j) / weight(i + 1, j));
-                su = su.max(m as f64 * rho * math::dist(&p[i + 1][j], &p[i][j]));
-            }
-            if j < n {
-                let rho = (weight(i, j + 1) / weight(i, j)).max(weight(i, j) / weight(i, j + 1));
-                sv = sv.max(n as f64 * rho * math::dist(&p[i][j + 1], &p[i][j]));
-            }
-        }
-    }
-    (su, sv)
-}
-
 impl PlaneSystem {
     /// Forms d, F, G and the envelopes for `patch` against the plane
     /// (unit `normal`, `origin`) with geometric tolerance `tol`.
@@ -151,7 +128,7 @@ impl PlaneSystem {
             let (sf, sg) = (scale(&f), scale(&g));
             (fe.scale(sf), ge.scale(sg))
         };
-        let (su, sv) = net_speeds(patch);
+        let (su, sv) = crate::surface::net_speeds(patch);
         let ptol = |s: f64| if s > 0.0 { (tol / (SPEED_SAFETY * s)).min(MAX_PARAM_TOL) } else { MAX_PARAM_TOL };
         let options = BivariateOptions::new([ptol(su), ptol(sv)], [0.0, 0.0]);
         Self { d, d_bound: db, f, g, envelopes: (fe, ge), options }

@@ -73,38 +73,8 @@ const MAX_PARAM_TOL: f64 = 1e-3;
 const PROBE_STEP: f64 = 1e-4;
 
 /// The parameter tolerance uses this multiple of the net's speed estimate
-/// ([`net_speeds`]) where that is below the rigorous bound.
+/// ([`net_speeds`](crate::surface::net_speeds)) where that is below the rigorous bound.
 const SPEED_SAFETY: f64 = 4.0;
-
-/// Estimates of max |S_u| and max |S_v| from the control net: the largest
-/// m·ρ·|P_i+1,j - P_ij| (ρ the ratio of the two weights, the larger over the
-/// smaller), which is exactly |S_u| at the ends of each iso-curve
-/// (S_u(0, v) of a rational curve is m·(w_1/w_0)·(P_1 - P_0)) and bounds it
-/// for a polynomial patch. The rigorous bound max|H^u|/min W² grows with
-/// (w_max/w_min)² and would put the parameter tolerance far below what the
-/// geometry needs (and below the noise of the coefficients); since every
-/// zero is polished by Newton's method, the parameter tolerance only
-/// decides when two zeros are one.
-fn net_speeds(patch: &RationalBezierSurface) -> (f64, f64) {
-    let p = patch.control_points();
-    let (m, n) = (patch.degree_u(), patch.degree_v());
-    let w = patch.weight();
-    let weight = |i: usize, j: usize| if patch.is_polynomial() { w.coeffs()[0] } else { w.coeff(i, j) };
-    let (mut su, mut sv) = (0.0f64, 0.0f64);
-    for i in 0..=m {
-        for j in 0..=n {
-            if i < m {
-                let rho = (weight(i + 1, j) / weight(i, j)).max(weight(i, j) / weight(i + 1, j));
-                su = su.max(m as f64 * rho * math::dist(&p[i + 1][j], &p[i][j]));
-            }
-            if j < n {
-                let rho = (weight(i, j + 1) / weight(i, j)).max(weight(i, j) / weight(i, j + 1));
-                sv = sv.max(n as f64 * rho * math::dist(&p[i][j + 1], &p[i][j]));
-            }
-        }
-    }
-    (su, sv)
-}
 
 /// Equations 12 and 13 on one patch for one point.
 #[derive(Clone, Debug)]
@@ -165,7 +135,7 @@ impl PatchSystem {
         let yb = [x[0].abs().add_scaled(w, q[0].abs()), x[1].abs().add_scaled(w, q[1].abs()), x[2].abs().add_scaled(w, q[2].abs())];
         let (wmin, _) = w.bounds();
         let bound = |h: &[Bernstein2]| h.iter().map(|p| p.max_abs() * p.max_abs()).sum::<f64>().sqrt() / (wmin * wmin);
-        let (est_u, est_v) = net_speeds(patch);
+        let (est_u, est_v) = crate::surface::net_speeds(patch);
         let speed_u = bound(&hu).min(SPEED_SAFETY * est_u);
         let speed_v = bound(&hv).min(SPEED_SAFETY * est_v);
         let ptol = |s: f64| if s > 0.0 { (tol / s).min(MAX_PARAM_TOL) } else { MAX_PARAM_TOL };
