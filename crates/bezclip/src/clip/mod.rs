@@ -7,8 +7,9 @@
 //! 1. **Sign test.** If every coefficient exceeds the value tolerance (or every
 //!    one is below its negative), |p| > tolerance on the piece: no zero.
 //! 2. **Monotone piece.** If the differences c_{k+1} - c_k have one sign, p is
-//!    monotone: it has a zero iff its end values differ in sign, and clipping
-//!    converges to it quadratically ([`converge_monotone`]).
+//!    monotone: it has a zero iff its end values differ in sign; that zero is
+//!    simple and is polished by Newton's method inside the bracket
+//!    ([`converge_monotone`]).
 //! 3. **Convex or concave piece.** If the second differences have one sign,
 //!    p' is monotone and has one zero t*: the piece is split there into two
 //!    monotone halves. If p(t*) is zero to within the value tolerance (and no
@@ -51,10 +52,6 @@ pub const MIN_CLIP_REDUCTION: f64 = 0.2;
 /// zeros, and each needs a handful of pieces; 2^14 is far beyond any sane
 /// input and bounds the work on pathological ones.
 pub const MAX_PIECES: usize = 1 << 14;
-
-/// Most clipping steps on one monotone piece. Each step removes at least
-/// 20 % or halves the piece, so 2^8 steps reach any f64 width.
-pub const MAX_CONVERGE_STEPS: usize = 1 << 8;
 
 /// Roundoff allowance (a de Casteljau evaluation errs by about n ulps of max|c|): values below `ROUNDOFF_ULPS · ε · (n+1) · max|c|`
 /// cannot be told from zero.
@@ -145,7 +142,7 @@ pub enum SolveError {
         /// The cap that was reached.
         pieces: usize,
     },
-    /// A monotone piece did not converge within [`MAX_CONVERGE_STEPS`].
+    /// A monotone piece did not converge within [`MAX_NEWTON_STEPS`].
     #[error("clipping did not converge on [{lo}, {hi}]")]
     NoConvergence {
         /// Piece start.
@@ -440,14 +437,6 @@ fn tiny_piece(piece: &Piece, opts: &RootOptions, tol: &PieceTolerance, out: &mut
     }
 }
 
-/// Below this width (a share of the monotone piece) clipping hands over to
-/// Newton's method inside the bracket it has proven. Measured on the shared
-/// workloads, a Newton step (one de Casteljau pass) costs about a third of a
-/// clip (hull plus restriction) and both converge quadratically, so a
-/// monotone piece that clipping has isolated goes to Newton at once
-/// (1/8 and 1/2 were 15 % and 10 % slower on W1).
-pub const NEWTON_SWITCH_WIDTH: f64 = 1.0;
-
 /// Most Newton steps in one polish (each keeps a sign-changing bracket and
 /// falls back to bisection when a step would leave it, so 2^7 steps reach
 /// any f64 width).
@@ -456,60 +445,26 @@ pub const MAX_NEWTON_STEPS: usize = 1 << 7;
 /// The zero of a monotone polynomial whose end coefficients differ in sign
 /// (or one is zero), in local \[0, 1\], to within `param_tol`.
 ///
-/// Clips against the axis until the bracket is under
-/// [`NEWTON_SWITCH_WIDTH`] (a clip that removes less than
-/// [`MIN_CLIP_REDUCTION`] is replaced by a bisection that keeps the sign
-/// change); then polishes by Newton's method inside the bracket, a step
-/// that would leave it being replaced by bisection. Both converge
-/// quadratically at a simple root; Newton's step is one de Casteljau pass,
-/// a clip is a hull and a restriction.
+/// Clipping has already isolated it (a monotone piece holds one simple
+/// zero), so it is polished by Newton's method inside the bracket \[0, 1\],
+/// a step that would leave the bracket being replaced by bisection.
+/// Measured on the shared workloads, a Newton step (one de Casteljau pass)
+/// costs about a third of a clip (hull plus restriction) and both converge
+/// quadratically at a simple root; clipping each isolated piece down to
+/// 1/8 or 1/2 of its width before Newton was 15 % and 10 % slower on W1.
 pub fn converge_monotone(c: &[f64], param_tol: f64, stats: &mut SolveStats) -> Result<f64, SolveError> {
-    let mut c = Coeffs::from_slice(c);
-    let (mut a, mut b) = (0.0f64, 1.0f64);
     let n = c.len() - 1;
-    for _ in 0..MAX_CONVERGE_STEPS {
-        let (c0, cn) = (c[0], c[n]);
-        if c0 == 0.0 {
-            return Ok(a);
-        }
-        if cn == 0.0 {
-            return Ok(b);
-        }
-        let width = b - a;
-        if width <= param_tol || n == 1 {
-            let s = c0 / (c0 - cn);
-            return Ok(a + s.clamp(0.0, 1.0) * width);
-        }
-        if width <= NEWTON_SWITCH_WIDTH {
-            return polish_newton(&c, a, b, param_tol, stats);
-        }
-        stats.clips += 1;
-        let clipped = hull::clip_to_band(&c, 0.0);
-        let (l, h) = match clipped {
-            Some((l, h)) if h - l <= 1.0 - MIN_CLIP_REDUCTION => (l, h),
-            _ => {
-                // Stalled (or lost to roundoff): bisect, keeping the sign change.
-                let mid = eval_coeffs(&c, 0.5);
-                if (mid <= 0.0) == (c0 <= 0.0) && mid != 0.0 {
-                    (0.5, 1.0)
-                } else {
-                    (0.0, 0.5)
-                }
-            }
-        };
-        if h <= l {
-            return Ok(a + l * width);
-        }
-        restrict_in_place(&mut c, l, h);
-        b = a + h * width;
-        a += l * width;
-        // Keep the bracket honest after roundoff in the restriction.
-        if c[0] * c[n] > 0.0 {
-            let s = if c[0].abs() < c[n].abs() { 0.0 } else { 1.0 };
-            return Ok(a + s * (b - a));
-        }
+    let (c0, cn) = (c[0], c[n]);
+    if c0 == 0.0 {
+        return Ok(0.0);
     }
-    Err(SolveError::NoConvergence { lo: a, hi: b })
+    if cn == 0.0 {
+        return Ok(1.0);
+    }
+    if n == 1 || param_tol >= 1.0 {
+        return Ok((c0 / (c0 - cn)).clamp(0.0, 1.0));
+    }
+    polish_newton(c, 0.0, 1.0, param_tol, stats)
 }
 
 /// Safeguarded Newton on coefficients `c` of a monotone piece that changes

@@ -200,9 +200,3 @@ pub fn curve_breakpoints(curve: &Curve) -> Vec<(f64, Vec3)> {
     out.push((last.t1, last.bezier.end_point()));
     out
 }
-
-/// W² of a piece (positive coefficients): the factor that turns a tolerance
-/// on a value into one on a numerator over W².
-pub fn weight_squared(piece: &RationalBezierCurve) -> Bernstein {
-    piece.weight().square()
-}
