@@ -297,32 +297,115 @@ impl Bernstein {
     }
 }
 
-/// Degree below which the de Casteljau kernels run on a fixed stack buffer
-/// (index masks instead of bounds checks: about 4x faster at degree 8).
-const SMALL: usize = 16;
-
-/// de Casteljau on a coefficient slice.
+/// p(t) of a coefficient slice: the Horner form of [`eval_coeffs_with_derivative`]
+/// on \[0, 1\] (n + 1 multiply-adds), de Casteljau elsewhere.
 pub fn eval_coeffs(c: &[f64], t: f64) -> f64 {
     let n = c.len() - 1;
     if n == 0 {
         return c[0];
     }
-    let s = 1.0 - t;
-    if c.len() <= SMALL {
-        let mut b = [0.0f64; SMALL];
-        b[..n + 1].copy_from_slice(c);
-        for m in (1..n + 1).rev() {
-            for k in 0..m {
-                b[k & (SMALL - 1)] = s * b[k & (SMALL - 1)] + t * b[(k + 1) & (SMALL - 1)];
-            }
-        }
-        return b[0];
+    if n < BINOMIAL_TABLE_SIZE && (0.0..=1.0).contains(&t) {
+        return horner_sum(c, &BINOMIAL[n], t) * corner_power(t, n);
     }
+    let s = 1.0 - t;
     let mut b: Coeffs = Coeffs::from_slice(c);
     for m in (1..n + 1).rev() {
         de_casteljau_step(&mut b[..m + 1], s, t);
     }
     b[0]
+}
+
+/// (p(t), p'(t)) of coefficients `c` at t in \[0, 1\], by the Horner form
+/// of the Bernstein sum (Schumaker and Volk): for t <= 1/2,
+/// p = s^n Σ C(n,k) c_k (t/s)^k and p' = n s^(n-1) Σ C(n-1,k) (c_{k+1} - c_k) (t/s)^k,
+/// mirrored for t > 1/2. About 4n flops against de Casteljau's 1.5 n²;
+/// the error is a few n ulps of Σ |c_k| B_k(t), as for de Casteljau (the
+/// terms are the nonnegative basis weights times the coefficients).
+pub fn eval_coeffs_with_derivative(c: &[f64], t: f64) -> (f64, f64) {
+    let n = c.len() - 1;
+    if n == 0 {
+        return (c[0], 0.0);
+    }
+    if n >= BINOMIAL_TABLE_SIZE || !(0.0..=1.0).contains(&t) {
+        return Bernstein::new(c).eval_with_derivative(t);
+    }
+    let (value, slope) = horner_sum_and_difference_sum(c, t);
+    let power = corner_power(t, n - 1);
+    (value * power * if t <= 0.5 { 1.0 - t } else { t }, n as f64 * slope * power)
+}
+
+/// [`horner_sum`] of c (binomials of n) and of its differences c_{k+1} - c_k
+/// (binomials of n - 1), in one loop.
+#[inline]
+fn horner_sum_and_difference_sum(c: &[f64], t: f64) -> (f64, f64) {
+    let n = c.len() - 1;
+    let (bv, bd) = (&BINOMIAL[n], &BINOMIAL[n - 1]);
+    if t <= 0.5 {
+        let u = t / (1.0 - t);
+        let (mut v, mut d) = (c[n], c[n] - c[n - 1]);
+        for k in (0..n - 1).rev() {
+            v = v * u + bv[k + 1] * c[k + 1];
+            d = d * u + bd[k] * (c[k + 1] - c[k]);
+        }
+        (v * u + c[0], d)
+    } else {
+        let u = (1.0 - t) / t;
+        let (mut v, mut d) = (c[0], c[1] - c[0]);
+        for k in 1..n {
+            v = v * u + bv[k] * c[k];
+            d = d * u + bd[k] * (c[k + 1] - c[k]);
+        }
+        (v * u + c[n], d)
+    }
+}
+
+/// Σ C(m,k) c_k u^k (u = t/(1-t), t <= 1/2) or Σ C(m,k) c_k u^(m-k)
+/// (u = (1-t)/t, t > 1/2) by Horner's rule, m = c.len() - 1: the Bernstein
+/// sum divided by (1-t)^m or t^m.
+#[inline]
+fn horner_sum(c: &[f64], binomials: &[f64; BINOMIAL_TABLE_SIZE], t: f64) -> f64 {
+    let m = c.len() - 1;
+    if t <= 0.5 {
+        let u = t / (1.0 - t);
+        let mut acc = c[m];
+        for k in (0..m).rev() {
+            acc = acc * u + binomials[k] * c[k];
+        }
+        acc
+    } else {
+        let u = (1.0 - t) / t;
+        let mut acc = c[0];
+        for k in 1..m + 1 {
+            acc = acc * u + binomials[k] * c[k];
+        }
+        acc
+    }
+}
+
+/// (1-t)^m for t <= 1/2, t^m beyond: the factor [`horner_sum`] divided out.
+#[inline]
+fn corner_power(t: f64, m: usize) -> f64 {
+    if t <= 0.5 {
+        (1.0 - t).powi(m as i32)
+    } else {
+        t.powi(m as i32)
+    }
+}
+
+/// Splits coefficients on \[0, 1\] at s in one de Casteljau pass: `left`
+/// receives p on \[0, s\] and `c` becomes p on \[s, 1\], both reparametrized
+/// to \[0, 1\].
+pub fn split_in_place(c: &mut [f64], s: f64, left: &mut Coeffs) {
+    let n = c.len() - 1;
+    left.clear();
+    left.push(c[0]);
+    let r = 1.0 - s;
+    for level in 1..n + 1 {
+        for k in 0..n + 1 - level {
+            c[k] = r * c[k] + s * c[k + 1];
+        }
+        left.push(c[0]);
+    }
 }
 
 /// One de Casteljau level: row[k] = s·row[k] + t·row[k+1] for k < len - 1.

@@ -10,7 +10,9 @@
 //!    monotone: it has a zero iff its end values differ in sign; that zero is
 //!    simple and is polished by Newton's method inside the bracket
 //!    ([`converge_monotone`]).
-//! 3. **Convex or concave piece.** If the second differences have one sign,
+//! 3. **Convex or concave piece.** If the second differences have one sign
+//!    and the end values differ in sign, p has exactly one zero, simple: it is
+//!    polished like a monotone piece's. Otherwise
 //!    p' is monotone and has one zero t*: the piece is split there into two
 //!    monotone halves. If p(t*) is zero to within the value tolerance (and no
 //!    deeper than roundoff) it is a touching: one zero with `tangent: true`.
@@ -42,7 +44,9 @@
 pub mod bivariate;
 pub mod hull;
 
-use crate::bernstein::{coeff_bounds, eval_coeffs, restrict_in_place, restrict_pair_in_place, Bernstein, Coeffs};
+use crate::bernstein::{
+    coeff_bounds, eval_coeffs, eval_coeffs_with_derivative, restrict_in_place, restrict_pair_in_place, split_in_place, Bernstein, Coeffs,
+};
 
 /// A clip must remove at least this share of a piece, else the piece is split
 /// in two (Sederberg and Nishita use 20 %).
@@ -267,7 +271,7 @@ fn solve(p: &Bernstein, envelope: Option<&Bernstein>, opts: &RootOptions, stats:
         }
         match shape_of(&piece.c, tol.roundoff) {
             Shape::Monotone => {
-                monotone_piece(&piece, opts, &tol, stats, &mut out)?;
+                monotone_piece(&piece, None, opts, &tol, stats, &mut out)?;
                 continue;
             }
             Shape::Convex(sign) => {
@@ -293,7 +297,7 @@ fn solve(p: &Bernstein, envelope: Option<&Bernstein>, opts: &RootOptions, stats:
             tiny_piece(&piece, opts, &tol, &mut out);
         } else {
             stats.subdivisions += 1;
-            let (left, right) = split_piece(&piece, 0.5);
+            let (left, right) = split_piece(piece, 0.5);
             work.push(right);
             work.push(left);
         }
@@ -346,16 +350,23 @@ fn shape_of(c: &[f64], slack: f64) -> Shape {
     }
 }
 
-fn split_piece(piece: &Piece, s: f64) -> (Piece, Piece) {
-    let mut left = Piece { c: piece.c.clone(), e: piece.e.clone(), a: piece.a, b: piece.b };
-    let mut right = Piece { c: piece.c.clone(), e: piece.e.clone(), a: piece.a, b: piece.b };
-    left.restrict(0.0, s);
-    right.restrict(s, 1.0);
-    (left, right)
+/// The two halves of a piece at local s, in one de Casteljau pass per list.
+fn split_piece(mut piece: Piece, s: f64) -> (Piece, Piece) {
+    let mut left = Piece { c: Coeffs::new(), e: Coeffs::new(), a: piece.a, b: piece.a + s * (piece.b - piece.a) };
+    split_in_place(&mut piece.c, s, &mut left.c);
+    if !piece.e.is_empty() {
+        split_in_place(&mut piece.e, s, &mut left.e);
+    }
+    piece.a = left.b;
+    (left, piece)
 }
 
+/// The zero of a piece with at most one sign change and one zero in it
+/// (monotone, or convex with ends of opposite signs), polished by Newton from
+/// `start` (default: the chord's zero), or an end touching zero.
 fn monotone_piece(
     piece: &Piece,
+    start: Option<f64>,
     opts: &RootOptions,
     tol: &PieceTolerance,
     stats: &mut SolveStats,
@@ -372,7 +383,7 @@ fn monotone_piece(
         return Ok(());
     }
     if c0 * cn <= 0.0 {
-        let t = converge_monotone(&piece.c, opts.param_tol / (piece.b - piece.a), stats)
+        let t = converge_bracketed(&piece.c, start, opts.param_tol / (piece.b - piece.a), stats)
             .map_err(|_| SolveError::NoConvergence { lo: piece.a, hi: piece.b })?;
         out.roots.push(Root { t: piece.a + t * (piece.b - piece.a), tangent: false });
         return Ok(());
@@ -394,6 +405,23 @@ fn convex_piece(
     out: &mut Roots,
     work: &mut smallvec::SmallVec<[Piece; 8]>,
 ) -> Result<(), SolveError> {
+    let (c0, cn) = (piece.c[0], piece.c[piece.c.len() - 1]);
+    if opts.rising_only && ((sign > 0.0 && cn < 0.0) || (sign < 0.0 && c0 > 0.0)) {
+        // A rising zero of a convex piece leaves it increasing to its end (of a
+        // concave one, increasing from its start): none here.
+        return Ok(());
+    }
+    let clear_of_zero = |k: usize, v: f64| v.abs() > opts.value_tol + tol.roundoff + piece.e.get(k).copied().unwrap_or(0.0);
+    if c0 * cn < 0.0 && clear_of_zero(0, c0) && clear_of_zero(piece.c.len() - 1, cn) {
+        // A convex (or concave) piece whose ends differ in sign holds exactly
+        // one zero, a simple one (an end within tolerance of zero would be a
+        // second, touching one: that case takes the general path below).
+        // Polish it inside the bracket at once, from
+        // the end where p·p'' > 0 (Fourier), so that Newton's iterates stay
+        // on that side of the zero and never settle near the other end.
+        let start = if (sign > 0.0) == (cn > 0.0) { 1.0 } else { 0.0 };
+        return monotone_piece(&piece, Some(start), opts, tol, stats, out);
+    }
     // p' is monotone with a sign change (p itself is not monotone).
     let d: Coeffs = piece.c.windows(2).map(|w| w[1] - w[0]).collect();
     let width = piece.b - piece.a;
@@ -401,7 +429,7 @@ fn convex_piece(
     let edge = opts.param_tol / width;
     if s <= edge || s >= 1.0 - edge {
         // The critical point sits on an end: the piece is monotone in effect.
-        return monotone_piece(&piece, opts, tol, stats, out);
+        return monotone_piece(&piece, None, opts, tol, stats, out);
     }
     let m = sign * eval_coeffs(&piece.c, s);
     let at = piece.tolerance_at(s, opts, tol);
@@ -417,7 +445,7 @@ fn convex_piece(
         return Ok(());
     }
     stats.subdivisions += 1;
-    let (left, right) = split_piece(&piece, s);
+    let (left, right) = split_piece(piece, s);
     work.push(right);
     work.push(left);
     Ok(())
@@ -453,6 +481,14 @@ pub const MAX_NEWTON_STEPS: usize = 1 << 7;
 /// quadratically at a simple root; clipping each isolated piece down to
 /// 1/8 or 1/2 of its width before Newton was 15 % and 10 % slower on W1.
 pub fn converge_monotone(c: &[f64], param_tol: f64, stats: &mut SolveStats) -> Result<f64, SolveError> {
+    converge_bracketed(c, None, param_tol, stats)
+}
+
+/// The one zero in local \[0, 1\] of coefficients whose ends differ in sign,
+/// by safeguarded Newton from `start` (default: the chord's zero): a step
+/// that would leave the sign-changing bracket is replaced by bisection, and
+/// a step below `param_tol` ends it.
+fn converge_bracketed(c: &[f64], start: Option<f64>, param_tol: f64, stats: &mut SolveStats) -> Result<f64, SolveError> {
     let n = c.len() - 1;
     let (c0, cn) = (c[0], c[n]);
     if c0 == 0.0 {
@@ -461,68 +497,40 @@ pub fn converge_monotone(c: &[f64], param_tol: f64, stats: &mut SolveStats) -> R
     if cn == 0.0 {
         return Ok(1.0);
     }
+    let chord = (c0 / (c0 - cn)).clamp(0.0, 1.0);
     if n == 1 || param_tol >= 1.0 {
-        return Ok((c0 / (c0 - cn)).clamp(0.0, 1.0));
+        return Ok(chord);
     }
-    polish_newton(c, 0.0, 1.0, param_tol, stats)
-}
-
-/// Safeguarded Newton on coefficients `c` of a monotone piece that changes
-/// sign on its local \[0, 1\], which maps to \[a, b\].
-fn polish_newton(c: &[f64], a: f64, b: f64, param_tol: f64, stats: &mut SolveStats) -> Result<f64, SolveError> {
-    let width = b - a;
-    let tol = param_tol / width;
-    let n = c.len() - 1;
     let (mut lo, mut hi) = (0.0f64, 1.0f64);
-    let lo_negative = c[0] < 0.0;
-    let mut s = (c[0] / (c[0] - c[n])).clamp(0.0, 1.0);
+    let lo_negative = c0 < 0.0;
+    let mut s = start.unwrap_or(chord);
     for _ in 0..MAX_NEWTON_STEPS {
         stats.newton_steps += 1;
-        let (f, df) = eval_with_derivative_coeffs(c, s);
+        let (f, df) = eval_coeffs_with_derivative(c, s);
         if f == 0.0 {
-            return Ok(a + s * width);
+            return Ok(s);
         }
         if (f < 0.0) == lo_negative {
             lo = s;
         } else {
             hi = s;
         }
-        let mut next = if df != 0.0 { s - f / df } else { f64::NAN };
+        let step = if df != 0.0 { f / df } else { f64::NAN };
+        // A Newton step below the tolerance is convergence (checked before
+        // the bracket: at the zero itself the step may graze the bracket end).
+        if step.abs() <= param_tol {
+            return Ok((s - step).clamp(lo, hi));
+        }
+        let mut next = s - step;
         if !(next > lo && next < hi) {
             next = 0.5 * (lo + hi);
         }
-        if (next - s).abs() <= tol || hi - lo <= tol {
-            return Ok(a + next * width);
+        if hi - lo <= param_tol {
+            return Ok(next);
         }
         s = next;
     }
-    Err(SolveError::NoConvergence { lo: a + lo * width, hi: a + hi * width })
-}
-
-/// (p(t), p'(t)) of coefficients `c` by one de Casteljau pass.
-fn eval_with_derivative_coeffs(c: &[f64], t: f64) -> (f64, f64) {
-    let n = c.len() - 1;
-    if n == 0 {
-        return (c[0], 0.0);
-    }
-    let s = 1.0 - t;
-    if c.len() <= 16 {
-        let mut b = [0.0f64; 16];
-        b[..n + 1].copy_from_slice(c);
-        for m in (2..n + 1).rev() {
-            for k in 0..m {
-                b[k & 15] = s * b[k & 15] + t * b[(k + 1) & 15];
-            }
-        }
-        return (s * b[0] + t * b[1], n as f64 * (b[1] - b[0]));
-    }
-    let mut b: Coeffs = Coeffs::from_slice(c);
-    for m in (2..n + 1).rev() {
-        for k in 0..m {
-            b[k] = s * b[k] + t * b[k + 1];
-        }
-    }
-    (s * b[0] + t * b[1], n as f64 * (b[1] - b[0]))
+    Err(SolveError::NoConvergence { lo, hi })
 }
 
 /// Sorts, merges zeros found twice, and merges clusters: consecutive zeros
