@@ -6,11 +6,16 @@
 //!
 //! 1. **Sign test.** If every coefficient exceeds the value tolerance (or every
 //!    one is below its negative), |p| > tolerance on the piece: no zero.
-//! 2. **Monotone piece.** If the differences c_{k+1} - c_k have one sign, p is
+//! 2. **One crossing.** If the ends lie beyond the tolerance on opposite
+//!    sides and the coefficients of p - tol and of p + tol each change sign
+//!    once, Descartes' rule of signs (valid in the Bernstein basis) proves a
+//!    single zero within tolerance, a crossing: it is polished by Newton's
+//!    method inside the bracket at once (no clipping, no splitting).
+//! 3. **Monotone piece.** If the differences c_{k+1} - c_k have one sign, p is
 //!    monotone: it has a zero iff its end values differ in sign; that zero is
 //!    simple and is polished by Newton's method inside the bracket
 //!    ([`converge_monotone`]).
-//! 3. **Convex or concave piece.** If the second differences have one sign
+//! 4. **Convex or concave piece.** If the second differences have one sign
 //!    and the end values differ in sign, p has exactly one zero, simple: it is
 //!    polished like a monotone piece's. Otherwise
 //!    p' is monotone and has one zero t*: the piece is split there into two
@@ -18,7 +23,8 @@
 //!    deeper than roundoff) it is a touching: one zero with `tangent: true`.
 //!    This is what keeps double roots from crawling: plain clipping converges
 //!    only linearly at a double root, but the zero of p' is simple.
-//! 4. **Otherwise clip.** The convex hull of the control polygon meets the band
+//! 5. **Otherwise clip** (the first piece, all of \[0, 1\], is split in two
+//!    at once instead: its zeros are usually spread out). The convex hull of the control polygon meets the band
 //!    |y| <= tolerance on \[lo, hi\] ([`hull::clip_to_band`]); the piece is
 //!    restricted to it. When a clip removes less than [`MIN_CLIP_REDUCTION`]
 //!    of the piece (several zeros, or none yet proven), it is split in two.
@@ -269,6 +275,10 @@ fn solve(p: &Bernstein, envelope: Option<&Bernstein>, opts: &RootOptions, stats:
         if lo > vt || hi < -vt {
             continue;
         }
+        if one_crossing(&piece, opts, &tol) {
+            monotone_piece(&piece, None, opts, &tol, stats, &mut out)?;
+            continue;
+        }
         match shape_of(&piece.c, tol.roundoff) {
             Shape::Monotone => {
                 monotone_piece(&piece, None, opts, &tol, stats, &mut out)?;
@@ -283,6 +293,16 @@ fn solve(p: &Bernstein, envelope: Option<&Bernstein>, opts: &RootOptions, stats:
         let width = piece.b - piece.a;
         if width <= opts.param_tol {
             tiny_piece(&piece, opts, &tol, &mut out);
+            continue;
+        }
+        if examined == 1 {
+            // The whole of [0, 1] with several sign variations: its zeros are
+            // usually spread out, and a clip here removed under 20 % in two
+            // thirds of the W1 queries; split at once.
+            stats.subdivisions += 1;
+            let (left, right) = split_piece(piece, 0.5);
+            work.push(right);
+            work.push(left);
             continue;
         }
         stats.clips += 1;
@@ -311,6 +331,36 @@ fn solve(p: &Bernstein, envelope: Option<&Bernstein>, opts: &RootOptions, stats:
 fn within_tolerance(piece: &Piece, opts: &RootOptions) -> bool {
     let tol = piece.tolerance(opts);
     piece.c.iter().enumerate().all(|(k, c)| c.abs() <= opts.value_tol + tol.roundoff + piece.e.get(k).copied().unwrap_or(0.0))
+}
+
+/// True when the piece provably holds exactly one zero within tolerance, a
+/// crossing: its ends lie beyond the tolerance on opposite sides, and both
+/// p - E and p + E (E the piece's tolerance, coefficientwise) have one sign
+/// variation in their coefficients, hence (Descartes' rule of signs for the
+/// Bernstein basis) exactly one zero each; so {|p| <= E} is one interval
+/// and p crosses zero once in it.
+fn one_crossing(piece: &Piece, opts: &RootOptions, tol: &PieceTolerance) -> bool {
+    let n = piece.c.len() - 1;
+    let band = |k: usize| opts.value_tol + tol.roundoff + piece.e.get(k).copied().unwrap_or(0.0);
+    let (c0, cn) = (piece.c[0], piece.c[n]);
+    if c0 * cn >= 0.0 || c0.abs() <= band(0) || cn.abs() <= band(n) {
+        return false;
+    }
+    let variations = |shift: f64| {
+        let mut count = 0;
+        let mut last = c0 + shift * band(0);
+        for k in 1..n + 1 {
+            let v = piece.c[k] + shift * band(k);
+            if v != 0.0 {
+                if (v < 0.0) != (last < 0.0) {
+                    count += 1;
+                }
+                last = v;
+            }
+        }
+        count
+    };
+    variations(-1.0) == 1 && variations(1.0) == 1
 }
 
 enum Shape {
