@@ -196,16 +196,8 @@ impl Bernstein {
             return other.scale(self.coeffs[0]);
         }
         let mut coeffs: Coeffs = smallvec::smallvec![0.0; n + m + 1];
-        let (a, b, out) = (&self.coeffs[..], &other.coeffs[..], &mut coeffs[..]);
-        for i in 0..n + 1 {
-            let ai = binomial(n, i) * a[i];
-            for j in 0..m + 1 {
-                out[i + j] += ai * binomial(m, j) * b[j];
-            }
-        }
-        for (k, c) in out.iter_mut().enumerate() {
-            *c /= binomial(n + m, k);
-        }
+        accumulate_product(&self.coeffs, &other.coeffs, &mut coeffs);
+        divide_by_binomials(&mut coeffs);
         Bernstein { coeffs }
     }
 
@@ -512,32 +504,38 @@ pub fn dot(x: &[Bernstein], y: &[Bernstein]) -> Bernstein {
     let n = x[0].degree();
     let m = y[0].degree();
     assert!(x.iter().all(|p| p.degree() == n) && y.iter().all(|p| p.degree() == m), "dot needs equal degrees within each list");
-    let mut acc = [0.0f64; 2 * BINOMIAL_TABLE_SIZE];
-    let mut out: Coeffs;
-    let acc: &mut [f64] = if n + m < acc.len() {
-        &mut acc[..n + m + 1]
-    } else {
-        out = smallvec::smallvec![0.0; n + m + 1];
-        &mut out[..]
-    };
-    // Slices once: indexing a SmallVec checks inline-or-heap on every access.
-    let xs: SmallVec<[&[f64]; 4]> = x.iter().map(|p| p.coeffs()).collect();
-    let ys: SmallVec<[&[f64]; 4]> = y.iter().map(|p| p.coeffs()).collect();
+    let mut out: Coeffs = smallvec::smallvec![0.0; n + m + 1];
+    for (a, b) in x.iter().zip(y) {
+        accumulate_product(a.coeffs(), b.coeffs(), &mut out);
+    }
+    divide_by_binomials(&mut out);
+    Bernstein { coeffs: out }
+}
+
+/// out[i + j] += C(n,i)·a_i · C(m,j)·b_j: the product in the scaled
+/// (power-like) basis, before [`divide_by_binomials`].
+#[inline]
+fn accumulate_product(a: &[f64], b: &[f64], out: &mut [f64]) {
+    let (n, m) = (a.len() - 1, b.len() - 1);
+    let mut scaled: Coeffs = Coeffs::from_slice(b);
+    for (j, v) in scaled.iter_mut().enumerate() {
+        *v *= binomial(m, j);
+    }
     for i in 0..n + 1 {
-        let bi = binomial(n, i);
-        for j in 0..m + 1 {
-            let mut sum = 0.0;
-            for (a, b) in xs.iter().zip(&ys) {
-                sum += a[i] * b[j];
-            }
-            acc[i + j] += bi * binomial(m, j) * sum;
+        let ai = binomial(n, i) * a[i];
+        for (o, bj) in out[i..i + m + 1].iter_mut().zip(scaled.iter()) {
+            *o += ai * bj;
         }
     }
-    for (k, c) in acc.iter_mut().enumerate() {
-        *c /= binomial(n + m, k);
+}
+
+/// c_k /= C(N, k), N = c.len() - 1: back from the scaled basis.
+#[inline]
+fn divide_by_binomials(c: &mut [f64]) {
+    let total = c.len() - 1;
+    for (k, v) in c.iter_mut().enumerate() {
+        *v /= binomial(total, k);
     }
-    let acc = Coeffs::from_slice(acc);
-    Bernstein { coeffs: acc }
 }
 
 #[cfg(test)]

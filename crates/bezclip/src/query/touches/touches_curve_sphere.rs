@@ -31,24 +31,43 @@ pub fn sphere_test_envelope(piece: &RationalBezierCurve, sphere: &Sphere, tol: f
 /// the offsets Y_c and W². The roundoff of Σ Y_c² is, to first order,
 /// ε·(2·Σ|Y_c|·yb_c + (2n+1)·Σ|Y_c|²) with yb_c = |X_c| + |c_c|·W the
 /// error scale of Y_c (see [`crate::query::curve_roots::dot_roundoff_envelope`]).
+/// Where a constant bound of that roundoff, from coefficient maxima alone,
+/// is under 1 % of the geometric part everywhere, the constant is used (no
+/// products); else the roundoff is carried as a polynomial.
 pub fn sphere_test(piece: &RationalBezierCurve, sphere: &Sphere, tol: f64) -> (Bernstein, Bernstein) {
     let d = piece.dim();
     let y = piece.offset_numerators(&sphere.center);
-    let yb = piece.offset_term_bounds(&sphere.center);
     let w2 = piece.weight().square();
     let r2 = sphere.radius * sphere.radius;
+    let squares_deg = 2 * y[0].degree();
+    let w2e = if w2.degree() < squares_deg { w2.elevate_to(squares_deg) } else { w2 };
+    let numerator = dot(&y[..d], &y[..d]).add_scaled(&w2e, -r2);
+    let k = (squares_deg as f64 + 1.0) * f64::EPSILON;
+    let geometric = 2.0 * sphere.radius * tol + tol * tol;
+    // Constant bound: products of Bernstein polynomials have coefficients at
+    // most the product of the factors' largest ones.
+    let w_max = piece.weight().max_abs();
+    let (mut cross, mut squares) = (0.0, 0.0);
+    for c in 0..d {
+        let y_max = y[c].max_abs();
+        cross += y_max * (piece.numerators()[c].max_abs() + sphere.center[c].abs() * w_max);
+        squares += y_max * y_max;
+    }
+    let roundoff = FORMATION_ULPS * (2.0 * f64::EPSILON * cross + k * (squares + r2 * w_max * w_max));
+    let (w2_min, _) = w2e.bounds();
+    if roundoff <= 0.01 * geometric * w2_min {
+        return (numerator, w2e.scale(geometric).shift(roundoff));
+    }
+    let yb = piece.offset_term_bounds(&sphere.center);
     let ya: [Bernstein; 3] = [abs_coeffs(&y[0]), abs_coeffs(&y[1]), abs_coeffs(&y[2])];
     let cross = dot(&ya[..d], &yb[..d]);
     let squares = dot(&ya[..d], &ya[..d]);
-    let k = (squares.degree() as f64 + 1.0) * f64::EPSILON;
-    let w2e = if w2.degree() < squares.degree() { w2.elevate_to(squares.degree()) } else { w2.clone() };
     let mut envelope = cross.scale(2.0 * FORMATION_ULPS * f64::EPSILON);
     let scale_sq = FORMATION_ULPS * k;
-    let scale_w2 = FORMATION_ULPS * k * r2 + 2.0 * sphere.radius * tol + tol * tol;
+    let scale_w2 = FORMATION_ULPS * k * r2 + geometric;
     for ((e, s), w) in envelope.coeffs_mut().iter_mut().zip(squares.coeffs()).zip(w2e.coeffs()) {
         *e += scale_sq * s + scale_w2 * w;
     }
-    let numerator = dot(&y[..d], &y[..d]).add_scaled(&w2e, -r2);
     (numerator, envelope)
 }
 
