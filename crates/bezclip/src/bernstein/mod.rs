@@ -297,7 +297,7 @@ pub fn eval_coeffs(c: &[f64], t: f64) -> f64 {
         return c[0];
     }
     if n < BINOMIAL_TABLE_SIZE && (0.0..=1.0).contains(&t) {
-        return horner_sum(c, &BINOMIAL[n], t) * corner_power(t, n);
+        return horner_value(c, t);
     }
     let s = 1.0 - t;
     let mut b: Coeffs = Coeffs::from_slice(c);
@@ -307,12 +307,12 @@ pub fn eval_coeffs(c: &[f64], t: f64) -> f64 {
     b[0]
 }
 
-/// (p(t), p'(t)) of coefficients `c` at t in \[0, 1\], by the Horner form
-/// of the Bernstein sum (Schumaker and Volk): for t <= 1/2,
-/// p = s^n Σ C(n,k) c_k (t/s)^k and p' = n s^(n-1) Σ C(n-1,k) (c_{k+1} - c_k) (t/s)^k,
-/// mirrored for t > 1/2. About 4n flops against de Casteljau's 1.5 n²;
-/// the error is a few n ulps of Σ |c_k| B_k(t), as for de Casteljau (the
-/// terms are the nonnegative basis weights times the coefficients).
+/// (p(t), p'(t)) of coefficients `c` at t in \[0, 1\], by Horner's rule in
+/// s = 1 - t with the powers of t carried along:
+/// p = Σ C(n,k) c_k t^k s^(n-k) and p' = n Σ C(n-1,k) (c_{k+1} - c_k) t^k s^(n-1-k).
+/// About 5n flops against de Casteljau's 1.5 n², no division; every factor
+/// is in \[0, 1\], so the error is a few n ulps of Σ |c_k| B_k(t), as for
+/// de Casteljau.
 pub fn eval_coeffs_with_derivative(c: &[f64], t: f64) -> (f64, f64) {
     let n = c.len() - 1;
     if n == 0 {
@@ -321,67 +321,29 @@ pub fn eval_coeffs_with_derivative(c: &[f64], t: f64) -> (f64, f64) {
     if n >= BINOMIAL_TABLE_SIZE || !(0.0..=1.0).contains(&t) {
         return Bernstein::new(c).eval_with_derivative(t);
     }
-    let (value, slope) = horner_sum_and_difference_sum(c, t);
-    let power = corner_power(t, n - 1);
-    (value * power * if t <= 0.5 { 1.0 - t } else { t }, n as f64 * slope * power)
-}
-
-/// [`horner_sum`] of c (binomials of n) and of its differences c_{k+1} - c_k
-/// (binomials of n - 1), in one loop.
-#[inline]
-fn horner_sum_and_difference_sum(c: &[f64], t: f64) -> (f64, f64) {
-    let n = c.len() - 1;
     let (bv, bd) = (&BINOMIAL[n], &BINOMIAL[n - 1]);
-    if t <= 0.5 {
-        let u = t / (1.0 - t);
-        let (mut v, mut d) = (c[n], c[n] - c[n - 1]);
-        for k in (0..n - 1).rev() {
-            v = v * u + bv[k + 1] * c[k + 1];
-            d = d * u + bd[k] * (c[k + 1] - c[k]);
-        }
-        (v * u + c[0], d)
-    } else {
-        let u = (1.0 - t) / t;
-        let (mut v, mut d) = (c[0], c[1] - c[0]);
-        for k in 1..n {
-            v = v * u + bv[k] * c[k];
-            d = d * u + bd[k] * (c[k + 1] - c[k]);
-        }
-        (v * u + c[n], d)
+    let s = 1.0 - t;
+    let (mut tk, mut v, mut d) = (1.0, c[0], c[1] - c[0]);
+    for k in 1..n {
+        tk *= t;
+        v = v * s + bv[k] * tk * c[k];
+        d = d * s + bd[k] * tk * (c[k + 1] - c[k]);
     }
+    (v * s + tk * t * c[n], n as f64 * d)
 }
 
-/// Σ C(m,k) c_k u^k (u = t/(1-t), t <= 1/2) or Σ C(m,k) c_k u^(m-k)
-/// (u = (1-t)/t, t > 1/2) by Horner's rule, m = c.len() - 1: the Bernstein
-/// sum divided by (1-t)^m or t^m.
+/// p(t) by the Horner scheme of [`eval_coeffs_with_derivative`] (t in \[0, 1\], n < 64).
 #[inline]
-fn horner_sum(c: &[f64], binomials: &[f64; BINOMIAL_TABLE_SIZE], t: f64) -> f64 {
-    let m = c.len() - 1;
-    if t <= 0.5 {
-        let u = t / (1.0 - t);
-        let mut acc = c[m];
-        for k in (0..m).rev() {
-            acc = acc * u + binomials[k] * c[k];
-        }
-        acc
-    } else {
-        let u = (1.0 - t) / t;
-        let mut acc = c[0];
-        for k in 1..m + 1 {
-            acc = acc * u + binomials[k] * c[k];
-        }
-        acc
+fn horner_value(c: &[f64], t: f64) -> f64 {
+    let n = c.len() - 1;
+    let bv = &BINOMIAL[n];
+    let s = 1.0 - t;
+    let (mut tk, mut v) = (1.0, c[0]);
+    for k in 1..n + 1 {
+        tk *= t;
+        v = v * s + bv[k] * tk * c[k];
     }
-}
-
-/// (1-t)^m for t <= 1/2, t^m beyond: the factor [`horner_sum`] divided out.
-#[inline]
-fn corner_power(t: f64, m: usize) -> f64 {
-    if t <= 0.5 {
-        (1.0 - t).powi(m as i32)
-    } else {
-        t.powi(m as i32)
-    }
+    v
 }
 
 /// Splits coefficients on \[0, 1\] at s in one de Casteljau pass: `left`

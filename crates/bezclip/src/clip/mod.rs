@@ -615,17 +615,20 @@ fn finish(out: &mut Roots, p: &Bernstein, envelope: Option<&Bernstein>, opts: &R
     if roots.len() < 2 {
         return;
     }
-    let mut clustered: Vec<Root> = Vec::with_capacity(roots.len());
+    // Clusters are written over the list in place (the write index trails the read index).
+    let mut kept = 0;
     let mut i = 0;
+    // The last zero of the previous cluster, as found (its slot may be overwritten).
+    let mut previous_t = 0.0;
     while i < roots.len() {
         let mut j = i;
         while j + 1 < roots.len() && indistinct(p, envelope, opts, roots[j].t, roots[j + 1].t) {
             j += 1;
         }
-        if j == i {
-            clustered.push(roots[i]);
+        let merged = if j == i {
+            roots[i]
         } else {
-            let left = if i == 0 { 0.0 } else { 0.5 * (roots[i - 1].t + roots[i].t) };
+            let left = if i == 0 { 0.0 } else { 0.5 * (previous_t + roots[i].t) };
             let right = if j + 1 == roots.len() { 1.0 } else { 0.5 * (roots[j].t + roots[j + 1].t) };
             let crossing = p.eval(left) * p.eval(right) < 0.0;
             // Report the cluster where it crosses, if one of its zeros is a
@@ -634,11 +637,14 @@ fn finish(out: &mut Roots, p: &Bernstein, envelope: Option<&Bernstein>, opts: &R
                 Some(r) if crossing => r.t,
                 _ => 0.5 * (roots[i].t + roots[j].t),
             };
-            clustered.push(Root { t, tangent: !crossing });
-        }
+            Root { t, tangent: !crossing }
+        };
+        previous_t = roots[j].t;
+        roots[kept] = merged;
+        kept += 1;
         i = j + 1;
     }
-    out.roots = clustered;
+    roots.truncate(kept);
 }
 
 /// True when |p| stays within tolerance all the way between zeros at t0 < t1.

@@ -92,7 +92,7 @@ pub fn zeros_on_curve(
         let mut opts = RootOptions::new(piece.bezier.param_tolerance(tol), 0.0);
         opts.rising_only = rising_only;
         let roots = solve_piece(&p, envelope, &opts, stats)?;
-        let mut found: Vec<Root> = Vec::with_capacity(roots.roots.len());
+        let mut found: smallvec::SmallVec<[Root; 8]> = smallvec::SmallVec::new();
         for r in roots.roots {
             if r.tangent {
                 found.extend(refine_touching(&piece.bezier, r, &opts, stats, &mut build)?);
