@@ -553,7 +553,7 @@ fn converge_bracketed(c: &[f64], start: Option<f64>, param_tol: f64, stats: &mut
     }
     let (mut lo, mut hi) = (0.0f64, 1.0f64);
     let lo_negative = c0 < 0.0;
-    let mut s = start.unwrap_or(chord);
+    let mut s = start.unwrap_or_else(|| polygon_crossing(c));
     for _ in 0..MAX_NEWTON_STEPS {
         stats.newton_steps += 1;
         let (f, df) = eval_coeffs_with_derivative(c, s);
@@ -581,6 +581,21 @@ fn converge_bracketed(c: &[f64], start: Option<f64>, param_tol: f64, stats: &mut
         s = next;
     }
     Err(SolveError::NoConvergence { lo, hi })
+}
+
+/// Where the control polygon first crosses zero, in local \[0, 1\]: the
+/// polygon converges to the graph as the piece shrinks, so this is a close
+/// first guess for the zero of a piece with one sign change.
+fn polygon_crossing(c: &[f64]) -> f64 {
+    let n = c.len() - 1;
+    let first_negative = c[0] < 0.0;
+    for k in 0..n {
+        if (c[k + 1] < 0.0) != first_negative {
+            let x = k as f64 + c[k] / (c[k] - c[k + 1]);
+            return (x / n as f64).clamp(0.0, 1.0);
+        }
+    }
+    0.5
 }
 
 /// Sorts, merges zeros found twice, and merges clusters: consecutive zeros
