@@ -253,7 +253,9 @@ impl RationalBezierCurve {
 
     /// Y_c = X_c - q_c W: the numerators of P(t) - q.
     pub fn offset_numerators(&self, q: &Vec3) -> [Bernstein; 3] {
-        [self.x[0].add_scaled(&self.w, -q[0]), self.x[1].add_scaled(&self.w, -q[1]), self.x[2].add_scaled(&self.w, -q[2])]
+        // X_c and W share the degree n: one pass per component.
+        let w = self.w.coeffs();
+        std::array::from_fn(|c| Bernstein::from_coeffs(self.x[c].coeffs().iter().zip(w).map(|(x, w)| x - q[c] * w).collect()))
     }
 
     /// Coefficientwise bounds |X_c| + |q_c|·W of the terms of Y_c (for
