@@ -9,6 +9,7 @@
 //! - [`query`]: every FORMAT.md question, each built from the three above;
 //! - [`document`]: FORMAT.md documents in and out (validation included).
 
+pub mod batch;
 pub mod bernstein;
 pub mod clip;
 pub mod curve;

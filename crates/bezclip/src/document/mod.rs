@@ -40,6 +40,7 @@
 //! ```
 
 mod check;
+pub mod clearance;
 mod output;
 mod shapes;
 
