@@ -2,6 +2,7 @@
 //!
 //! ```text
 //! bezclip query [--pretty] FILE      (FILE may be - for standard input)
+//! bezclip check [--clearance D] [--json] SCENE   (clearance report; exit 1 when a pair is too close)
 //! ```
 //!
 //! Exit status 0 with the results on standard output; 2 on bad input or
@@ -21,6 +22,8 @@ Bezier clipping.
 Usage:
   bezclip query [--pretty] FILE    answer the queries of a JSON document
   bezclip query [--pretty] -       the same, reading the document from stdin
+  bezclip check [--clearance D] [--json] SCENE
+                                   clearance report of every pair of shapes
   bezclip --help                   this text
   bezclip query --help             the document format, with an example
   bezclip --version                the version
@@ -114,6 +117,7 @@ fn main() -> ExitCode {
         Some("-h" | "--help" | "help") => print_text(USAGE),
         Some("-V" | "--version" | "version") => print_text(&format!("bezclip {}\n", env!("CARGO_PKG_VERSION"))),
         Some("query") => query(&args[1..]),
+        Some("check") => check(&args[1..]),
         Some(other) if other.starts_with('-') => usage_error(&format!("unknown option '{other}'")),
         Some(other) => usage_error(&format!("unknown command '{other}' (the command is 'query': bezclip query FILE)")),
     }
@@ -216,4 +220,136 @@ fn line_column(prefix: &[u8]) -> (usize, usize) {
     let line = text.matches('\n').count() + 1;
     let column = text.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
     (line, column)
+}
+
+const CHECK_HELP: &str = "\
+bezclip check: the clearance report of a scene, every pair of shapes.
+
+Usage:
+  bezclip check [--clearance D] [--json] SCENE    (SCENE may be - for stdin)
+
+SCENE is a FORMAT.md document (\"queries\" may be left out) with an optional
+field \"clearance\": the required gap in model units (default 0). For every
+pair of shapes the minimum distance and the closest points are measured
+(exact to the document's tolerance); a pair fails when the shapes meet or
+are closer than the clearance. Pairs without a distance kernel (surface
+against surface, say) are listed as not measured.
+
+Options:
+  --clearance D  the required clearance (overrides the document's field)
+  --json         the report as JSON instead of a table
+  -h, --help     this text
+
+A progress bar is drawn on standard error when it is a terminal.
+
+Exit status: 0 every measured pair is clear; 1 a pair is too close (or its
+distance could not be computed); 2 bad input or usage.
+";
+
+/// Exit status of `check` when a pair is too close.
+const TOO_CLOSE: u8 = 1;
+
+fn check(args: &[String]) -> ExitCode {
+    let mut json = false;
+    let mut clearance: Option<f64> = None;
+    let mut file: Option<&str> = None;
+    let mut args = args.iter();
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--json" => json = true,
+            "--clearance" => match args.next().and_then(|n| n.parse::<f64>().ok()) {
+                Some(c) => clearance = Some(c),
+                None => return usage_error("--clearance needs a number (model units)"),
+            },
+            "-h" | "--help" => return print_text(CHECK_HELP),
+            s if s == "-" || !s.starts_with('-') => {
+                if let Some(f) = file {
+                    return usage_error(&format!("check takes one SCENE (got '{f}' and '{s}')"));
+                }
+                file = Some(s);
+            }
+            s => return usage_error(&format!("unknown option '{s}' for check")),
+        }
+    }
+    let Some(file) = file else {
+        return usage_error("check needs a SCENE file (or - to read standard input)");
+    };
+    let source = if file == "-" { "<stdin>" } else { file };
+    let bytes = if file == "-" {
+        let mut buf = Vec::new();
+        io::stdin().lock().read_to_end(&mut buf).map(|_| buf)
+    } else {
+        std::fs::read(file)
+    };
+    let text = match bytes.map(String::from_utf8) {
+        Ok(Ok(t)) => t,
+        Ok(Err(_)) => {
+            eprintln!("{source}: not UTF-8 text");
+            return ExitCode::from(BAD_INPUT);
+        }
+        Err(e) => {
+            eprintln!("{source}: cannot read: {e}");
+            return ExitCode::from(BAD_INPUT);
+        }
+    };
+    let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
+    let parsed = match serde_json::from_str::<serde_json::Value>(text) {
+        Ok(v) => document::clearance::parse(&v, clearance),
+        Err(_) => document::parse(text).map(|d| (d, 0.0)),
+    };
+    let (doc, required) = match parsed {
+        Ok(p) => p,
+        Err(errors) => {
+            let mut err = io::stderr().lock();
+            for line in errors.lines_for(source) {
+                let _ = writeln!(err, "{line}");
+            }
+            return ExitCode::from(BAD_INPUT);
+        }
+    };
+    let mut bar = Progress::new(document::clearance::pair_count(&doc));
+    let report = document::clearance::report(&doc, required, &mut |done, total| bar.update(done, total));
+    bar.finish();
+    let text = if json { format!("{}\n", report.to_json()) } else { report.to_table() };
+    let mut out = io::stdout().lock();
+    if let Err(e) = out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        eprintln!("bezclip: cannot write the report: {e}");
+        return ExitCode::from(OUTPUT_FAILED);
+    }
+    if report.passes() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(TOO_CLOSE)
+    }
+}
+
+/// A progress bar on standard error, drawn only when it is a terminal and
+/// the run has lasted half a second.
+struct Progress {
+    on: bool,
+    start: std::time::Instant,
+    drawn: bool,
+}
+
+impl Progress {
+    fn new(total: usize) -> Self {
+        use std::io::IsTerminal;
+        Progress { on: total > 1 && io::stderr().is_terminal(), start: std::time::Instant::now(), drawn: false }
+    }
+
+    fn update(&mut self, done: usize, total: usize) {
+        if !self.on || self.start.elapsed().as_secs_f64() < 0.5 {
+            return;
+        }
+        const WIDTH: usize = 30;
+        let filled = WIDTH * done / total.max(1);
+        eprint!("\rchecking pairs [{}{}] {done}/{total}", "#".repeat(filled), " ".repeat(WIDTH - filled));
+        self.drawn = true;
+    }
+
+    fn finish(&self) {
+        if self.drawn {
+            eprint!("\r{}\r", " ".repeat(60));
+        }
+    }
 }

@@ -274,3 +274,53 @@ fn repeat_times_each_query_without_changing_the_answers() {
         assert!(o.stdout.is_empty());
     }
 }
+
+/// A scene for `bezclip check`: a unit quarter circle, a ball at (2, 2)
+/// of radius 0.5 (gap sqrt(8) - 1.5 = 1.328...), and a point.
+const SCENE: &str = r#"{
+  "version": 1,
+  "clearance": 1.0,
+  "shapes": {
+    "arc": { "type": "bezier_curve", "points": [[1, 0], [1, 1], [0, 1]], "weights": [1, 0.7071067811865476, 1] },
+    "ball": { "type": "sphere", "center": [2, 2], "radius": 0.5 },
+    "p": { "type": "point", "at": [0, 0] }
+  }
+}"#;
+
+#[test]
+fn check_reports_every_pair_and_passes() {
+    let o = run_with_stdin(&["check", "--json", "-"], SCENE);
+    assert_eq!(o.status.code(), Some(0), "stderr: {}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["pass"], true);
+    assert_eq!(v["counts"]["pairs"], 3);
+    let arc_ball = &v["pairs"][0];
+    assert_eq!((arc_ball["a"].as_str(), arc_ball["b"].as_str()), (Some("arc"), Some("ball")));
+    assert!((arc_ball["distance"].as_f64().unwrap() - (8f64.sqrt() - 1.5)).abs() < 1e-8);
+    let h = 0.5f64.sqrt();
+    let ca: Vec<f64> = arc_ball["closest"]["a"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    assert!((ca[0] - h).abs() < 1e-7 && (ca[1] - h).abs() < 1e-7 && ca.len() == 2);
+    // Every point of the unit arc is at distance 1 from the origin.
+    assert!((v["pairs"][1]["distance"].as_f64().unwrap() - 1.0).abs() < 1e-8);
+    assert_eq!(v["pairs"][2]["status"], "not_measured");
+}
+
+#[test]
+fn check_exits_1_when_a_pair_is_too_close() {
+    let o = run_with_stdin(&["check", "--clearance", "1.5", "-"], SCENE);
+    assert_eq!(o.status.code(), Some(1));
+    let table = stdout(&o);
+    assert!(table.lines().nth(1).unwrap().contains("FAIL"), "{table}");
+    assert!(table.trim_end().ends_with("FAIL"), "{table}");
+    assert!(stderr(&o).is_empty(), "no progress bar when stderr is not a terminal");
+}
+
+#[test]
+fn check_bad_scene_exits_2_naming_the_place() {
+    let o = run_with_stdin(&["check", "-"], &SCENE.replace("\"clearance\": 1.0", "\"clearance\": -2"));
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(stderr(&o).trim(), "clearance: must be a finite number >= 0 (got -2)");
+    assert!(stdout(&o).is_empty());
+    let o = run_with_stdin(&["check", "--clearance", "x", "-"], SCENE);
+    assert_eq!(o.status.code(), Some(2));
+}
