@@ -1,0 +1,71 @@
+"""bezclip.dask on a real dask.distributed LocalCluster with 2 worker
+processes: results identical to the single-machine call."""
+
+import numpy as np
+import pytest
+
+import bezclip
+
+da = pytest.importorskip("dask.array")
+dd = pytest.importorskip("dask.dataframe")
+distributed = pytest.importorskip("dask.distributed")
+pd = pytest.importorskip("pandas")
+
+import bezclip.dask as bzd  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def client():
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
+    c = distributed.Client(cluster)
+    yield c
+    c.close()
+    cluster.close()
+
+
+@pytest.fixture(scope="module")
+def model():
+    return bezclip.Model(bezclip.teapot())
+
+
+@pytest.fixture(scope="module")
+def points(model):
+    return bezclip.noisy_points(model.faces, 500, sigma=0.03, seed=5)[0]
+
+
+def test_dask_array_identical_to_one_machine(client, model, points):
+    assert len(client.scheduler_info()["workers"]) == 2
+    lazy = bzd.closest_points(model, da.from_array(points, chunks=(64, 3)))
+    got = client.compute(list(lazy), sync=True)
+    want = model.closest_points(points)
+    for g, w in zip(got, want):
+        assert g.dtype == w.dtype and np.array_equal(g, w)
+
+
+def test_dask_dataframe_identical(client, model, points):
+    df = dd.from_pandas(pd.DataFrame(points, columns=["x", "y", "z"]), npartitions=5)
+    got = bzd.closest_points_dataframe(model, df).compute()
+    want = model.closest_points(points)
+    assert np.array_equal(got["distance"].to_numpy(), want.distance)
+    assert np.array_equal(got["face"].to_numpy(), want.face)
+    assert np.array_equal(got[["u", "v"]].to_numpy(), want.param)
+    assert np.array_equal(got[["cx", "cy", "cz"]].to_numpy(), want.point)
+    assert list(got.index) == list(range(len(points)))
+
+
+def test_dask_spheres_identical(client, model, points):
+    radii = np.linspace(0.01, 0.1, len(points))
+    c, r = da.from_array(points, chunks=(100, 3)), da.from_array(radii, chunks=50)
+    gaps = client.compute(list(bzd.sphere_gaps(model, c, r)), sync=True)
+    want = model.sphere_gaps(points, radii)
+    for g, w in zip(gaps, want):
+        assert np.array_equal(g, w)
+    touch = bzd.sphere_touches(model, c, 0.05).compute()
+    assert np.array_equal(touch, model.sphere_touches(points, 0.05))
+
+
+def test_dask_bad_input(model):
+    with pytest.raises(ValueError, match=r"points: expected shape \(N, 3\)"):
+        bzd.closest_points(model, da.zeros((4, 2)))
+    with pytest.raises(ValueError, match="points: must be a dask array"):
+        bzd.closest_points(model, np.zeros((4, 3)))
