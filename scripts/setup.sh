@@ -13,3 +13,4 @@ for doc in examples/*.json; do
   echo "== bezclip query $doc"
   target/release/bezclip query "$doc" --pretty
 done
+bash scripts/setup_python.sh

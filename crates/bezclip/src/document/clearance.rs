@@ -294,10 +294,11 @@ mod tests {
     use super::*;
 
     fn scene(clearance: Option<f64>) -> Value {
+        let h = std::f64::consts::FRAC_1_SQRT_2;
         let mut v = serde_json::json!({
             "version": 1,
             "shapes": {
-                "arc": { "type": "bezier_curve", "points": [[1, 0, 0], [1, 1, 0], [0, 1, 0]], "weights": [1, 0.7071067811865476, 1] },
+                "arc": { "type": "bezier_curve", "points": [[1, 0, 0], [1, 1, 0], [0, 1, 0]], "weights": [1, h, 1] },
                 "ball": { "type": "sphere", "center": [2, 2, 0], "radius": 0.5 },
                 "p": { "type": "point", "at": [0, 0, 3] }
             }

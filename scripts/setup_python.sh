@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Sets up the Python package: a virtual environment at .venv with maturin,
+# numpy, pytest, dask[distributed] and trimesh (from PyPI), builds and
+# installs bezclip into it (`pip install .`), and runs a bundled example
+# through Python.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PY="${PYTHON:-python3}"
+if [ ! -x .venv/bin/python ]; then
+  "$PY" -m venv .venv
+fi
+VPY=.venv/bin/python
+"$VPY" -m pip install --quiet --upgrade pip
+"$VPY" -m pip install --quiet "maturin>=1.5,<2" numpy pytest pandas "dask[array,dataframe,distributed]" trimesh
+# pip builds the wheel with maturin (pyproject.toml) from the Rust sources.
+"$VPY" -m pip install --quiet --no-build-isolation .
+echo "== bezclip (Python): the teapot document, and 1000 scanned-like points against its 32 patches"
+"$VPY" examples/python/teapot_scan.py --points 1000
