@@ -10,8 +10,10 @@ if [ ! -x .venv/bin/python ]; then
   "$PY" -m venv .venv
 fi
 VPY=.venv/bin/python
+# maturin (the build backend) is run from PATH.
+export PATH="$PWD/.venv/bin:$PATH"
 "$VPY" -m pip install --quiet --upgrade pip
-"$VPY" -m pip install --quiet "maturin>=1.5,<2" numpy pytest pandas "dask[array,dataframe,distributed]" trimesh
+"$VPY" -m pip install --quiet "maturin>=1.5,<2" numpy pytest pandas "dask[array,dataframe,distributed]" trimesh rtree
 # pip builds the wheel with maturin (pyproject.toml) from the Rust sources.
 "$VPY" -m pip install --quiet --no-build-isolation .
 echo "== bezclip (Python): the teapot document, and 1000 scanned-like points against its 32 patches"

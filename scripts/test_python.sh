@@ -7,6 +7,8 @@ if [ ! -x .venv/bin/python ]; then
   bash scripts/setup_python.sh
 fi
 VPY=.venv/bin/python
+# maturin (the build backend) is run from PATH.
+export PATH="$PWD/.venv/bin:$PATH"
 "$VPY" -m pip install --quiet --no-build-isolation .
 # The command line the tests compare against.
 cargo build --release --locked -p bezclip-cli

@@ -190,3 +190,13 @@ def test_typed_results_of_a_document():
     assert all(isinstance(r, bezclip.DistanceResult) for r in res)
     # The lid's top is at z = 3.15 on the axis, the probe at z = 4.
     assert min(r.distance for r in res) == pytest.approx(0.85, abs=1e-9)
+
+
+def test_readme_python_snippet_runs(monkeypatch):
+    text = (ROOT / "README.md").read_text()
+    block = text.split("## Python", 1)[1].split("```python", 1)[1].split("```", 1)[0]
+    monkeypatch.chdir(ROOT)
+    env = {}
+    exec(compile(block, "README.md", "exec"), env)
+    assert env["r"].distance == pytest.approx(math.sqrt(8) - 1.5, abs=1e-9)
+    assert env["c"].distance.shape == (10_000,)
