@@ -13,7 +13,7 @@ VPY=.venv/bin/python
 # maturin (the build backend) is run from PATH.
 export PATH="$PWD/.venv/bin:$PATH"
 "$VPY" -m pip install --quiet --upgrade pip
-"$VPY" -m pip install --quiet "maturin>=1.5,<2" numpy pytest pandas "dask[array,dataframe,distributed]" trimesh rtree
+"$VPY" -m pip install --quiet "maturin>=1.5,<2" numpy pytest pandas "dask[array,dataframe,distributed]" trimesh rtree rhino3dm
 # pip builds the wheel with maturin (pyproject.toml) from the Rust sources.
 "$VPY" -m pip install --quiet --no-build-isolation .
 echo "== bezclip (Python): the teapot document, and 1000 scanned-like points against its 32 patches"
