@@ -14,6 +14,8 @@ VPY=.venv/bin/python
 export PATH="$PWD/.venv/bin:$PATH"
 "$VPY" -m pip install --quiet --upgrade pip
 "$VPY" -m pip install --quiet "maturin>=1.5,<2" numpy pytest pandas "dask[array,dataframe,distributed]" trimesh rtree rhino3dm
+# Optional: OpenCASCADE for STEP files (bezclip.step); its tests are skipped without it.
+"$VPY" -m pip install --quiet "cadquery-ocp==8.0.1.1.0" || echo "cadquery-ocp not installed: the STEP tests will be skipped"
 # pip builds the wheel with maturin (pyproject.toml) from the Rust sources.
 "$VPY" -m pip install --quiet --no-build-isolation .
 echo "== bezclip (Python): the teapot document, and 1000 scanned-like points against its 32 patches"
