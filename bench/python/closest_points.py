@@ -41,6 +41,39 @@ def wavy(spans):
     return bezclip.Model([bezclip.NurbsSurface(3, 3, knots, knots, pts)])
 
 
+def occ_projector(model):
+    """min over the patches of OpenCASCADE's projection of a point (its
+    extrema, edges of the patch included through the projection's minimum
+    and the patch corners)."""
+    from OCP.Geom import Geom_BezierSurface
+    from OCP.GeomAPI import GeomAPI_ProjectPointOnSurf
+    from OCP.gp import gp_Pnt
+
+    try:
+        from OCP.collections import Array2_gp_Pnt
+    except ImportError:
+        from OCP.TColgp import TColgp_Array2OfPnt as Array2_gp_Pnt
+    surfs = []
+    for f in model.faces:
+        p = f.points
+        arr = Array2_gp_Pnt(1, p.shape[0], 1, p.shape[1])
+        for i in range(p.shape[0]):
+            for j in range(p.shape[1]):
+                arr.SetValue(i + 1, j + 1, gp_Pnt(*p[i, j]))
+        surfs.append((Geom_BezierSurface(arr), p[[0, 0, -1, -1], [0, -1, 0, -1]]))
+
+    def project(q):
+        best = np.inf
+        for s, corners in surfs:
+            best = min(best, np.linalg.norm(corners - q, axis=1).min())
+            pr = GeomAPI_ProjectPointOnSurf(gp_Pnt(*q), s)
+            if pr.NbPoints() > 0:
+                best = min(best, pr.LowerDistance())
+        return best
+
+    return project
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--points", type=int, default=20000)
@@ -72,6 +105,16 @@ def main():
         (_, dt, _), st = rate(lambda: trimesh.proximity.closest_point(tm, sub), len(sub))
         err = np.abs(dt - r1.distance[: len(sub)])
         print(f"| trimesh closest_point, {a.grid}x{a.grid} per patch ({len(tm.faces):,} triangles) | {len(sub)} | {st:,.0f} | {err.max():.1e} / {np.median(err):.1e} |")
+
+    try:
+        occ = occ_projector(model)
+    except ImportError:
+        occ = None
+    if occ is not None:
+        sub = pts[: a.trimesh_points]
+        dists, so = rate(lambda: np.array([occ(q) for q in sub]), len(sub))
+        err = np.abs(dists - r1.distance[: len(sub)])
+        print(f"| OpenCASCADE GeomAPI_ProjectPointOnSurf, each of the 32 patches (cadquery-ocp) | {len(sub)} | {so:,.0f} | {err.max():.1e} / {np.median(err):.1e} |")
 
     print()
     print("| model | patches | points | points/s (2 threads) |")

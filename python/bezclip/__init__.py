@@ -9,7 +9,9 @@ methods of the shapes, returning small typed results. :func:`run` and
 :class:`Model` holds many surfaces and answers batches of numpy points or
 balls on every core with the GIL released; :func:`check` is the clearance
 report of ``bezclip check``. ``bezclip.dask`` maps the batch calls over dask
-arrays and dataframes; ``bezclip.mesh`` reads STL/OBJ/PLY through trimesh.
+arrays and dataframes; ``bezclip.mesh`` reads STL/OBJ/PLY through trimesh,
+``bezclip.rhino`` .3dm files through rhino3dm, ``bezclip.step`` trimmed B-spline
+faces of STEP files through OpenCASCADE.
 """
 
 from ._shapes import (
