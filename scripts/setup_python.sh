@@ -13,7 +13,7 @@ VPY=.venv/bin/python
 # maturin (the build backend) is run from PATH.
 export PATH="$PWD/.venv/bin:$PATH"
 "$VPY" -m pip install --quiet --upgrade pip
-"$VPY" -m pip install --quiet "maturin>=1.5,<2" numpy pytest pandas "dask[array,dataframe,distributed]" trimesh rtree rhino3dm
+"$VPY" -m pip install --quiet "maturin>=1.5,<2" numpy pytest pandas "dask[array,dataframe,distributed]" trimesh rtree scipy rhino3dm
 # Optional: OpenCASCADE for STEP files (bezclip.step); its tests are skipped without it.
 "$VPY" -m pip install --quiet "cadquery-ocp==8.0.1.1.0" || echo "cadquery-ocp not installed: the STEP tests will be skipped"
 # pip builds the wheel with maturin (pyproject.toml) from the Rust sources.
