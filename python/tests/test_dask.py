@@ -42,6 +42,19 @@ def test_dask_array_identical_to_one_machine(client, model, points):
         assert g.dtype == w.dtype and np.array_equal(g, w)
 
 
+def test_the_model_is_one_key_of_the_graph(model, points):
+    # Every chunk task depends on one key holding the model: the scheduler
+    # sends it to each worker once, not once per chunk.
+    lazy = bzd.closest_points(model, da.from_array(points, chunks=(50, 3)))
+    graph = dict(lazy[0].__dask_graph__())
+
+    def holds_model(v):
+        return isinstance(v, bezclip.Model) or isinstance(getattr(v, "value", None), bezclip.Model)
+
+    assert sum(holds_model(v) for v in graph.values()) == 1
+    assert lazy[0].numblocks == (10,)
+
+
 def test_dask_dataframe_identical(client, model, points):
     df = dd.from_pandas(pd.DataFrame(points, columns=["x", "y", "z"]), npartitions=5)
     got = bzd.closest_points_dataframe(model, df).compute()
