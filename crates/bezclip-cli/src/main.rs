@@ -324,23 +324,26 @@ fn check(args: &[String]) -> ExitCode {
 }
 
 /// A progress bar on standard error, drawn only when it is a terminal and
-/// the run has lasted half a second.
+/// the run has lasted half a second, redrawn at most every 0.1 s.
 struct Progress {
     on: bool,
     start: std::time::Instant,
+    last: f64,
     drawn: bool,
 }
 
 impl Progress {
     fn new(total: usize) -> Self {
         use std::io::IsTerminal;
-        Progress { on: total > 1 && io::stderr().is_terminal(), start: std::time::Instant::now(), drawn: false }
+        Progress { on: total > 1 && io::stderr().is_terminal(), start: std::time::Instant::now(), last: 0.0, drawn: false }
     }
 
     fn update(&mut self, done: usize, total: usize) {
-        if !self.on || self.start.elapsed().as_secs_f64() < 0.5 {
+        let now = self.start.elapsed().as_secs_f64();
+        if !self.on || now < 0.5 || (now - self.last < 0.1 && done < total) {
             return;
         }
+        self.last = now;
         const WIDTH: usize = 30;
         let filled = WIDTH * done / total.max(1);
         eprint!("\rchecking pairs [{}{}] {done}/{total}", "#".repeat(filled), " ".repeat(WIDTH - filled));
