@@ -200,3 +200,53 @@ def test_readme_python_snippet_runs(monkeypatch):
     exec(compile(block, "README.md", "exec"), env)
     assert env["r"].distance == pytest.approx(math.sqrt(8) - 1.5, abs=1e-9)
     assert env["c"].distance.shape == (10_000,)
+
+
+def test_curve_ellipsoid_intersect_and_distance_closed_forms():
+    # The x axis from -3 to 3 through an ellipsoid of radii (2, 1, 0.5): crossings at x = ±2.
+    seg = BezierCurve([[-3, 0, 0], [3, 0, 0]])
+    e = bezclip.Ellipsoid([0, 0, 0], [2, 1, 0.5])
+    r = seg.intersect(e, tolerance=1e-12)
+    xs = sorted(p.point[0] for p in r.points)
+    assert np.allclose(xs, [-2, 2], atol=1e-10)
+    assert len(r.inside) == 1 and np.allclose(r.inside[0], [1 / 6, 5 / 6], atol=1e-10)
+    # A line 3 above the ellipsoid, along x: the gap is 3 - 0.5 along z.
+    far = BezierCurve([[-1, 0, 3], [1, 0, 3]]).distance(e, tolerance=1e-12)
+    assert abs(far.distance - 2.5) < 1e-10
+    assert not bezclip.touches(BezierCurve([[-1, 0, 3], [1, 0, 3]]), e).maybe
+
+
+def test_curve_metaballs_lone_ball_is_half_radius():
+    # A lone ball of strength 1 and threshold 0.5 is the ball of radius R/2 (FORMAT.md).
+    mb = bezclip.Metaballs([bezclip.Ball([0, 0, 0], 2.0)], threshold=0.5)
+    line = BezierCurve([[-3, 0.5, 0], [3, 0.5, 0]])
+    r = line.intersect(mb, tolerance=1e-12)
+    xs = sorted(p.point[0] for p in r.points)
+    assert np.allclose(xs, [-math.sqrt(0.75), math.sqrt(0.75)], atol=1e-9)
+    d = BezierCurve([[-1, 0, 4], [1, 0, 4]]).distance(mb, tolerance=1e-12)
+    assert abs(d.distance - 3.0) < 1e-9
+
+
+def test_curve_curve_distance_of_skew_segments():
+    a = BezierCurve([[-1, 0, 0], [1, 0, 0]])
+    b = BezierCurve([[0, -1, 2], [0, 1, 2]])
+    r = a.distance(b, tolerance=1e-12)
+    assert abs(r.distance - 2) < 1e-12
+    assert np.allclose(r.closest[0].point, [0, 0, 0], atol=1e-10) and np.allclose(r.closest[1].point, [0, 0, 2], atol=1e-10)
+    # Crossing cubics: intersect reports the crossing with param_b.
+    c1 = BezierCurve([[0, 0], [1, 2], [2, -1], [3, 1]])
+    c2 = BezierCurve([[0, 1], [3, 0]])
+    x = c1.intersect(c2, tolerance=1e-12)
+    assert len(x.points) >= 1
+    for p in x.points:
+        on_c1 = ref.curve_eval(c1.points, [p.param[0]])[0]
+        on_c2 = ref.curve_eval(c2.points, [p.param_b[0]])[0]
+        assert np.linalg.norm(on_c1 - on_c2) < 1e-9
+
+
+def test_surface_sphere_distance_and_touches_closed_form():
+    flat = BezierSurface([[[0, 0, 0], [0, 1, 0]], [[1, 0, 0], [1, 1, 0]]])
+    r = flat.distance(Sphere([0.5, 0.5, 2], 0.5), tolerance=1e-12)
+    assert abs(r.distance - 1.5) < 1e-12 and abs(r.signed_distance - 1.5) < 1e-12
+    assert not flat.touches(Sphere([0.5, 0.5, 2], 0.5)).maybe
+    assert flat.touches(Sphere([0.5, 0.5, 0.4], 0.5)).maybe
