@@ -36,7 +36,11 @@ def main(path: str) -> None:
         shapes[f"{NAMES[p]}_{p:02d}"] = {"type": "bezier_surface", "points": pts}
     shapes["probe"] = {"type": "point", "at": [0.0, 0.0, 4.0]}
     queries = [{"id": f"d_{n}", "op": "distance", "a": n, "b": "probe"} for n in shapes if n.startswith("lid")]
-    doc = {"version": 1, "tolerance": 1e-9, "shapes": shapes, "queries": queries}
+    source = (
+        "Utah teapot, Martin Newell (1975): 32 bicubic Bezier patches; control points as three.js "
+        "(MIT License) ships them in examples/jsm/geometries/TeapotGeometry.js; z up, height 3.15"
+    )
+    doc = {"version": 1, "source": source, "tolerance": 1e-9, "shapes": shapes, "queries": queries}
     out = Path(__file__).resolve().parents[2] / "python" / "bezclip" / "data" / "teapot.json"
     out.write_text(json.dumps(doc, indent=1) + "\n")
     print(f"wrote {out} ({len(shapes) - 1} patches)")
