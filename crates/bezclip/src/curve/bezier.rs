@@ -253,9 +253,17 @@ impl RationalBezierCurve {
 
     /// Y_c = X_c - q_c W: the numerators of P(t) - q.
     pub fn offset_numerators(&self, q: &Vec3) -> [Bernstein; 3] {
-        // X_c and W share the degree n: one pass per component.
+        // One pass per component where X_c has W's degree (an unused
+        // coordinate may be stored at degree 0).
         let w = self.w.coeffs();
-        std::array::from_fn(|c| Bernstein::from_coeffs(self.x[c].coeffs().iter().zip(w).map(|(x, w)| x - q[c] * w).collect()))
+        std::array::from_fn(|c| {
+            let x = &self.x[c];
+            if x.degree() == self.w.degree() {
+                Bernstein::from_coeffs(x.coeffs().iter().zip(w).map(|(x, w)| x - q[c] * w).collect())
+            } else {
+                x.add_scaled(&self.w, -q[c])
+            }
+        })
     }
 
     /// Coefficientwise bounds |X_c| + |q_c|·W of the terms of Y_c (for
