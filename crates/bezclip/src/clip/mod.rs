@@ -262,9 +262,12 @@ fn solve(p: &Bernstein, envelope: Option<&Bernstein>, opts: &RootOptions, stats:
         out.zero_intervals.push([0.0, 1.0]);
         return Ok(out);
     }
-    let mut work: smallvec::SmallVec<[Piece; 8]> = smallvec::smallvec![top];
+    let mut work: smallvec::SmallVec<[Piece; 8]> = smallvec::SmallVec::new();
+    // The piece to examine next: the left half of a split or a clipped piece
+    // goes on at once, without a trip through the stack.
+    let mut next = Some(top);
     let mut examined = 0usize;
-    while let Some(mut piece) = work.pop() {
+    while let Some(mut piece) = next.take().or_else(|| work.pop()) {
         examined += 1;
         if examined > MAX_PIECES {
             return Err(SolveError::TooManyPieces { pieces: MAX_PIECES });
@@ -302,7 +305,7 @@ fn solve(p: &Bernstein, envelope: Option<&Bernstein>, opts: &RootOptions, stats:
             stats.subdivisions += 1;
             let (left, right) = split_piece(piece, 0.5);
             work.push(right);
-            work.push(left);
+            next = Some(left);
             continue;
         }
         stats.clips += 1;
@@ -311,7 +314,7 @@ fn solve(p: &Bernstein, envelope: Option<&Bernstein>, opts: &RootOptions, stats:
             piece.restrict(l, h);
         }
         if h - l <= 1.0 - MIN_CLIP_REDUCTION {
-            work.push(piece);
+            next = Some(piece);
         } else if piece.b - piece.a <= opts.param_tol {
             let tol = piece.tolerance(opts);
             tiny_piece(&piece, opts, &tol, &mut out);
@@ -319,7 +322,7 @@ fn solve(p: &Bernstein, envelope: Option<&Bernstein>, opts: &RootOptions, stats:
             stats.subdivisions += 1;
             let (left, right) = split_piece(piece, 0.5);
             work.push(right);
-            work.push(left);
+            next = Some(left);
         }
     }
     finish(&mut out, p, envelope, opts);
