@@ -7,6 +7,7 @@
 //! - [`curve`]: rational Bézier and NURBS curves;
 //! - [`shape`]: the round things (spheres, ellipsoids, metaballs, planes, lines);
 //! - [`query`]: every FORMAT.md question, each built from the three above;
+//! - [`motion`]: projectiles as exact quadratic Bézier paths, bouncing balls;
 //! - [`document`]: FORMAT.md documents in and out (validation included).
 
 pub mod bernstein;
@@ -14,6 +15,7 @@ pub mod clip;
 pub mod curve;
 pub mod document;
 pub mod math;
+pub mod motion;
 pub mod query;
 pub mod shape;
 pub mod surface;

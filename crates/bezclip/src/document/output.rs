@@ -8,6 +8,7 @@
 use serde_json::{Map, Value};
 
 use crate::query::dispatch::Answer;
+use crate::query::first_contact::FirstContactResult;
 use crate::query::{DistanceResult, ExtremaResult, IntersectResult, Place, SurfaceIntersectResult, TouchesResult};
 
 /// Converts answers to JSON for one query; remembers the first non-finite
@@ -81,6 +82,25 @@ impl Writer {
         Value::Array(ps.iter().enumerate().map(|(i, p)| self.place(p, &format!("{what}[{i}]"))).collect())
     }
 
+    /// `first_contact`: `hit`, then `time`, `center`, `at` for a hit, or
+    /// `clearance` with `clearance_time`, `clearance_center` and
+    /// `clearance_at` (where the smallest gap occurs) for a miss; an empty
+    /// metaball solid has no clearance field.
+    fn first_contact(&mut self, fc: &FirstContactResult, m: &mut Map<String, Value>) {
+        m.insert("hit".into(), Value::Bool(fc.is_hit()));
+        if let Some(c) = &fc.contact {
+            m.insert("time".into(), self.num(c.time, "time"));
+            m.insert("at".into(), self.place(&c.at, "at"));
+            m.insert("center".into(), self.nums(&c.center[..self.dim], "center"));
+        }
+        if let Some((gap, c)) = &fc.clearance {
+            m.insert("clearance".into(), self.distance(*gap, "clearance"));
+            m.insert("clearance_time".into(), self.num(c.time, "clearance_time"));
+            m.insert("clearance_center".into(), self.nums(&c.center[..self.dim], "clearance_center"));
+            m.insert("clearance_at".into(), self.place(&c.at, "clearance_at"));
+        }
+    }
+
     /// The answer's fields, added to `m`. `a_is_curve` decides whether an
     /// intersection carries `inside` (curves do, surfaces do not).
     pub(crate) fn answer(&mut self, answer: &Answer, a_is_curve: bool, m: &mut Map<String, Value>) {
@@ -132,6 +152,7 @@ impl Writer {
             Answer::Touches(TouchesResult { maybe }) => {
                 m.insert("maybe".into(), Value::Bool(*maybe));
             }
+            Answer::FirstContact(fc) => self.first_contact(fc, m),
             // Answer variants added later (first_contact, raycast) need a
             // branch here; until then they are reported as errors.
             #[allow(unreachable_patterns)]

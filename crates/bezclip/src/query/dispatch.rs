@@ -60,6 +60,8 @@ pub enum Answer {
     Extrema(ExtremaResult),
     /// Of `touches`.
     Touches(TouchesResult),
+    /// Of `first_contact`.
+    FirstContact(first_contact::FirstContactResult),
 }
 
 /// True when a kernel exists for `op` on (a, b); the document checker uses
@@ -142,6 +144,17 @@ fn route(op: Op, a: &Shape, b: &Shape, opts: &QueryOptions, stats: &mut QuerySta
         }
         (Op::Distance, S::Curve(c), S::Metaballs(m)) => {
             go!(Distance, distance_curve_metaballs::distance_curve_metaballs(c, m, opts, stats))
+        }
+        (Op::FirstContact, S::SweptSphere(w), S::Point(p)) => go!(FirstContact, first_contact::first_contact_point(w, &p.at, opts, stats)),
+        (Op::FirstContact, S::SweptSphere(w), S::Sphere(s)) => go!(FirstContact, first_contact::first_contact_sphere(w, s, opts, stats)),
+        (Op::FirstContact, S::SweptSphere(w), S::Plane(p)) => go!(FirstContact, first_contact::first_contact_plane(w, p, opts, stats)),
+        (Op::FirstContact, S::SweptSphere(w), S::Curve(c)) => go!(FirstContact, first_contact::first_contact_curve(w, c, opts, stats)),
+        (Op::FirstContact, S::SweptSphere(w), S::Surface(f)) => go!(FirstContact, first_contact::first_contact_surface(w, f, opts, stats)),
+        (Op::FirstContact, S::SweptSphere(w), S::TriangleMesh(m)) => {
+            go!(FirstContact, first_contact::first_contact_mesh(w, m, opts, stats))
+        }
+        (Op::FirstContact, S::SweptSphere(w), S::Metaballs(m)) => {
+            go!(FirstContact, first_contact::first_contact_metaballs(w, m, opts, stats))
         }
         _ => {}
     }

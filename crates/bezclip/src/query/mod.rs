@@ -6,7 +6,8 @@
 //! [`crate::clip`]. [`dispatch`] routes a FORMAT.md query to its kernel and
 //! answers [`QueryError::Unsupported`] for pairs without one.
 //!
-//! Kinds: [`distance`], [`intersection`], [`extrema`], [`touches`].
+//! Kinds: [`distance`], [`intersection`], [`extrema`], [`touches`],
+//! [`first_contact`].
 //! Adding a pair: the kernel file, its `mod` line, a branch in [`dispatch`],
 //! tests against an independent reference, a bench row.
 
@@ -14,6 +15,7 @@ pub mod curve_roots;
 pub mod dispatch;
 pub mod distance;
 pub mod extrema;
+pub mod first_contact;
 pub mod intersection;
 pub mod linear;
 pub mod touches;
