@@ -5,7 +5,8 @@
 //! (the patch restricted to a (u, v) box, with its place in the surface's
 //! parameters); a part is tested against the ball B(m, r + ρ) of a path
 //! piece by the sign test of equation 11
-//! ([`patch_may_touch_sphere`]: the control box first, then every
+//! ([`BallTest`], the test of `patch_may_touch_sphere` prepared once per
+//! sub-patch: the control box first, then every
 //! coefficient of N_e = Σ_c (X_c - m_c W)² - (r + ρ + tol)² W² beyond its
 //! roundoff bound). Failing sub-patches are split in four down to the cap
 //! scale, so the test stays sharp near the contact. Leaves are decided by
@@ -15,9 +16,10 @@
 //! ([`super::sweep::min_gap_sweep`]) with the same parts and the same
 //! distance kernel.
 
+use crate::bernstein::bivariate::Bernstein2;
 use crate::math::{self, Vec3};
+use crate::query::curve_roots::FORMATION_ULPS;
 use crate::query::distance::distance_surface_point::closest_points_surface_point;
-use crate::query::touches::touches_surface_sphere::patch_may_touch_sphere;
 use crate::query::{Place, QueryError, QueryOptions, QueryStats};
 use crate::shape::{Sphere, SweptSphere};
 use crate::surface::{RationalBezierSurface, Surface, SurfacePatch};
@@ -25,19 +27,102 @@ use crate::surface::{RationalBezierSurface, Surface, SurfacePatch};
 use super::sweep::{first_contact_sweep, min_gap_sweep, SweepTarget};
 use super::FirstContactResult;
 
-/// A sub-patch and where it sits in the surface's parameters.
+/// A sub-patch and where it sits in the surface's parameters, with the
+/// sphere test of equation 11 prepared for any ball (see [`BallTest`]).
 #[derive(Clone, Debug)]
 pub(crate) struct SubPatch {
     /// The patch restricted to its box, on \[0, 1\]², with its surface map.
     patch: SurfacePatch,
+    /// Its control box.
+    lo: Vec3,
+    hi: Vec3,
     /// Diagonal of its control box.
     size: f64,
+    /// Formed on the first ball that the control box does not rule out.
+    test: std::sync::Arc<std::sync::OnceLock<BallTest>>,
 }
 
 impl SubPatch {
     fn new(bezier: RationalBezierSurface, u_range: [f64; 2], v_range: [f64; 2]) -> Self {
         let (lo, hi) = bezier.control_box();
-        Self { size: math::dist(&lo, &hi), patch: SurfacePatch { bezier, u_range, v_range } }
+        let test = std::sync::Arc::new(std::sync::OnceLock::new());
+        Self { size: math::dist(&lo, &hi), lo, hi, test, patch: SurfacePatch { bezier, u_range, v_range } }
+    }
+}
+
+/// The sphere-test numerator of equation 11 for every ball at once. With
+/// Y_c = X_c - o_c·W (the patch about the middle o of its box) and
+/// d = m - o for a ball (m, R),
+///
+/// ```text
+/// N_e = Σ_c (Y_c - d_c W)² - R² W² = A - 2 Σ_c d_c B_c + (|d|² - R²) W²,
+/// A = Σ_c Y_c²,  B_c = Y_c W,
+/// ```
+///
+/// all formed once per sub-patch by toolkit products (degrees (2m, 2n));
+/// a ball then costs one linear combination of their coefficients. Its
+/// roundoff is bounded by one number per sub-patch and ball (products of
+/// coefficient bounds bound the coefficients of products):
+///
+/// ```text
+/// ρ = F·ε·(2·Σ_c Ŷ_c·ŷb_c + K·(Σ_c Ŷ_c² + 2·Σ_c |d_c|·Ŷ_c·Ŵ + (|d|² + R²)·Ŵ²))
+/// ```
+///
+/// (Ŷ_c, Ŵ the largest |coefficients| of Y_c and W, ŷb_c that of
+/// |X_c| + |o_c|·W, K = (m+1)(n+1) + 8 terms per coefficient,
+/// F = [`FORMATION_ULPS`]), so "every coefficient of N_e above ρ" proves
+/// |S - m| > R on the whole sub-patch, as in `patch_may_touch_sphere`.
+#[derive(Debug)]
+pub(crate) struct BallTest {
+    origin: Vec3,
+    a: Bernstein2,
+    b: [Bernstein2; 3],
+    w2: Bernstein2,
+    /// F·ε·(2·Σ Ŷ_c·ŷb_c + K·Σ Ŷ_c²).
+    a_err: f64,
+    /// F·ε·K·2·Ŷ_c·Ŵ.
+    b_err: [f64; 3],
+    /// F·ε·K·Ŵ².
+    w2_err: f64,
+}
+
+impl BallTest {
+    fn new(patch: &RationalBezierSurface, origin: &Vec3) -> Self {
+        let (du, dv) = (2 * patch.degree_u(), 2 * patch.degree_v());
+        let x = patch.numerators();
+        let w = patch.weight();
+        let y: [Bernstein2; 3] = std::array::from_fn(|c| x[c].add_scaled(w, -origin[c]));
+        let wmax = w.max_abs();
+        let ym: [f64; 3] = std::array::from_fn(|c| y[c].max_abs());
+        let ybm: [f64; 3] = std::array::from_fn(|c| x[c].max_abs() + origin[c].abs() * wmax);
+        let k = ((patch.degree_u() + 1) * (patch.degree_v() + 1) + 8) as f64;
+        let fe = FORMATION_ULPS * f64::EPSILON;
+        let a = y[0].mul(&y[0]).add(&y[1].mul(&y[1])).add(&y[2].mul(&y[2])).elevate_to(du, dv);
+        let (b, w2) = if patch.is_polynomial() {
+            // W is the constant w: B_c = w·Y_c and W² = w², elevated by the
+            // toolkit.
+            let w0 = w.coeffs()[0];
+            (std::array::from_fn(|c| y[c].scale(w0).elevate_to(du, dv)), Bernstein2::constant(w0 * w0, du, dv))
+        } else {
+            (std::array::from_fn(|c| y[c].mul(w).elevate_to(du, dv)), w.mul(w).elevate_to(du, dv))
+        };
+        let a_err = fe * (2.0 * (0..3).map(|c| ym[c] * ybm[c]).sum::<f64>() + k * ym.iter().map(|v| v * v).sum::<f64>());
+        let b_err = std::array::from_fn(|c| fe * k * 2.0 * ym[c] * wmax);
+        let w2_err = fe * k * wmax * wmax;
+        Self { origin: *origin, a, b, w2, a_err, b_err, w2_err }
+    }
+
+    /// False proves |S - ball.center| > ball.radius on the whole sub-patch.
+    fn may_meet(&self, ball: &Sphere) -> bool {
+        let d = math::sub(&ball.center, &self.origin);
+        let r2 = ball.radius * ball.radius;
+        let d2 = math::dot(&d, &d);
+        let c_w = d2 - r2;
+        let err = self.a_err + (d2 + r2) * self.w2_err + (0..3).map(|c| d[c].abs() * self.b_err[c]).sum::<f64>();
+        let (a, w2) = (self.a.coeffs(), self.w2.coeffs());
+        let (b0, b1, b2) = (self.b[0].coeffs(), self.b[1].coeffs(), self.b[2].coeffs());
+        let (e0, e1, e2) = (2.0 * d[0], 2.0 * d[1], 2.0 * d[2]);
+        (0..a.len()).any(|k| a[k] + c_w * w2[k] - e0 * b0[k] - e1 * b1[k] - e2 * b2[k] <= err)
     }
 }
 
@@ -102,7 +187,12 @@ impl SweepTarget for SurfaceTarget<'_> {
     }
 
     fn may_meet(&self, part: &SubPatch, ball: &Sphere, tol: f64) -> bool {
-        patch_may_touch_sphere(&part.patch.bezier, ball, tol)
+        let grown = Sphere { center: ball.center, radius: ball.radius + tol };
+        if math::box_distance(&part.lo, &part.hi, &grown.center) > grown.radius {
+            return false;
+        }
+        let mid = math::scale(&math::add_scaled(&part.lo, &part.hi, 1.0), 0.5);
+        part.test.get_or_init(|| BallTest::new(&part.patch.bezier, &mid)).may_meet(&grown)
     }
 
     fn split(&self, part: &SubPatch) -> Option<Vec<SubPatch>> {
@@ -131,8 +221,7 @@ impl SweepTarget for SurfaceTarget<'_> {
     ) -> Result<Option<(f64, Place)>, QueryError> {
         let mut best: Option<(f64, Place)> = None;
         for part in parts {
-            let (lo, hi) = part.patch.bezier.control_box();
-            if best.as_ref().is_some_and(|b| math::box_distance(&lo, &hi, x) > b.0) {
+            if best.as_ref().is_some_and(|b| math::box_distance(&part.lo, &part.hi, x) > b.0) {
                 continue;
             }
             let one = Surface { patches: vec![part.patch.clone()] };

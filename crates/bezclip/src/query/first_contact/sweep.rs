@@ -123,7 +123,7 @@ fn live_parts<T: SweepTarget>(target: &T, parts: &[T::Part], ball: &Sphere, h: f
 /// The cap scale: how large a part may stay when a ball of radius r is
 /// within ρ of the target.
 fn cap_scale(r: f64, rho: f64, tol: f64) -> f64 {
-    2.0 * (r * rho.max(tol)).sqrt()
+    4.0 * (r * rho.max(tol)).sqrt()
 }
 
 /// The first time the ball of radius `r` on `path` comes within the
