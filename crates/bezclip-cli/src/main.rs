@@ -2,6 +2,7 @@
 //!
 //! ```text
 //! bezclip query [--pretty] FILE      (FILE may be - for standard input)
+//! bezclip bounce [--pretty] FILE     (a bouncing ball: flights and contacts)
 //! ```
 //!
 //! Exit status 0 with the results on standard output; 2 on bad input or
@@ -13,6 +14,8 @@ use std::process::ExitCode;
 
 use bezclip::document;
 
+mod bounce;
+
 const USAGE: &str = "\
 bezclip: exact contact queries between rational Bezier / NURBS curves and
 surfaces and spheres, ellipsoids, metaballs, planes, lines and points, by
@@ -21,6 +24,7 @@ Bezier clipping.
 Usage:
   bezclip query [--pretty] FILE    answer the queries of a JSON document
   bezclip query [--pretty] -       the same, reading the document from stdin
+  bezclip bounce [--pretty] FILE   simulate a ball bouncing in a scene (--help)
   bezclip --help                   this text
   bezclip query --help             the document format, with an example
   bezclip --version                the version
@@ -114,6 +118,7 @@ fn main() -> ExitCode {
         Some("-h" | "--help" | "help") => print_text(USAGE),
         Some("-V" | "--version" | "version") => print_text(&format!("bezclip {}\n", env!("CARGO_PKG_VERSION"))),
         Some("query") => query(&args[1..]),
+        Some("bounce") => bounce::bounce(&args[1..]),
         Some(other) if other.starts_with('-') => usage_error(&format!("unknown option '{other}'")),
         Some(other) => usage_error(&format!("unknown command '{other}' (the command is 'query': bezclip query FILE)")),
     }

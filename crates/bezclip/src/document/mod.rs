@@ -39,6 +39,7 @@
 //! ]);
 //! ```
 
+pub mod bounce;
 mod check;
 mod output;
 mod shapes;
