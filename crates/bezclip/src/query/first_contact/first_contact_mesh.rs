@@ -55,7 +55,7 @@ pub fn closest_point_on_triangle(p: &Vec3, a: &Vec3, b: &Vec3, c: &Vec3) -> Vec3
         return math::add_scaled(b, &bc, (d4 - d3) / ((d4 - d3) + (d5 - d6)));
     }
     let sum = va + vb + vc;
-    if !(sum > 0.0) || !sum.is_finite() {
+    if sum.is_nan() || sum <= 0.0 || !sum.is_finite() {
         // Degenerate (zero area): the nearest of the three edges.
         let edges = [(a, b), (b, c), (c, a)];
         return edges

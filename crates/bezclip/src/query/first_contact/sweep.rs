@@ -244,8 +244,9 @@ pub(crate) fn min_gap_sweep<T: SweepTarget>(
     Ok(best)
 }
 
-/// The minimum of g on \[a, b\] of one piece by golden-section search (g is
-/// unimodal on a leaf this small in practice; the ends are compared too).
+/// The minimum of g on \[a, b\] of one piece: an end where the slope g' has
+/// one sign at both ends, else by golden-section search (g is unimodal on a
+/// leaf this small in practice; the ends are compared too).
 #[allow(clippy::too_many_arguments)]
 fn golden_section<T: SweepTarget>(
     target: &T,
@@ -274,6 +275,17 @@ fn golden_section<T: SweepTarget>(
         // The gap is constant to the tolerance on the leaf (an arc about an
         // axis): its least sample is the minimum there.
         return Ok(ends.into_iter().flatten().min_by(|x, y| x.0.total_cmp(&y.0)));
+    }
+    // g'(s) = C'(s)·ν (ν the unit vector from the foot point to the center:
+    // the envelope theorem). Rising at both ends (falling at both ends):
+    // the leaf's minimum is its first (last) point.
+    let slope = |e: &Option<(f64, SweptPlace)>, s: f64| {
+        e.as_ref().and_then(|(_, p)| p.normal()).map(|n| math::dot(&piece.bezier.derivative(s), &n))
+    };
+    match (slope(&ends[0], a), slope(&ends[2], b)) {
+        (Some(da), Some(db)) if da >= 0.0 && db >= 0.0 => return Ok(ends.into_iter().next().flatten()),
+        (Some(da), Some(db)) if da <= 0.0 && db <= 0.0 => return Ok(ends.into_iter().nth(2).flatten()),
+        _ => {}
     }
     let mut x1 = hi - phi * (hi - lo);
     let mut x2 = lo + phi * (hi - lo);
