@@ -149,14 +149,14 @@ fn polish_foot(patch: &SurfacePatch, x: &Vec3, place: Place) -> (f64, Place) {
         let (a11, a12, a22) = (math::dot(&su, &su), math::dot(&su, &sv), math::dot(&sv, &sv));
         let (g1, g2) = (math::dot(&su, &e), math::dot(&sv, &e));
         let det = a11 * a22 - a12 * a12;
-        if !(det > 0.0) {
+        if det.is_nan() || det <= 0.0 {
             break;
         }
         let ds = (a22 * g1 - a12 * g2) / det;
         let dt = (a11 * g2 - a12 * g1) / det;
         let (ns, nt) = ((s + ds).clamp(0.0, 1.0), (t + dt).clamp(0.0, 1.0));
         let d = math::dist(&b.eval(ns, nt), x);
-        if !(d <= best.0) {
+        if d.is_nan() || d > best.0 {
             break;
         }
         best = (d, ns, nt);
