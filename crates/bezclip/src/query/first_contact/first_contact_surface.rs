@@ -40,13 +40,26 @@ pub(crate) struct SubPatch {
     size: f64,
     /// Formed on the first ball that the control box does not rule out.
     test: std::sync::Arc<std::sync::OnceLock<BallTest>>,
+    /// The parent's test and this part's local box in the parent, to
+    /// derive the test from (when the parent's was formed).
+    parent: Option<(std::sync::Arc<std::sync::OnceLock<BallTest>>, [f64; 4])>,
 }
 
 impl SubPatch {
     fn new(bezier: RationalBezierSurface, u_range: [f64; 2], v_range: [f64; 2]) -> Self {
+        Self::child(bezier, u_range, v_range, None)
+    }
+
+    /// A sub-patch on the local box `[u0, u1] × [v0, v1]` of a parent.
+    fn child(
+        bezier: RationalBezierSurface,
+        u_range: [f64; 2],
+        v_range: [f64; 2],
+        parent: Option<(std::sync::Arc<std::sync::OnceLock<BallTest>>, [f64; 4])>,
+    ) -> Self {
         let (lo, hi) = bezier.control_box();
         let test = std::sync::Arc::new(std::sync::OnceLock::new());
-        Self { size: math::dist(&lo, &hi), lo, hi, test, patch: SurfacePatch { bezier, u_range, v_range } }
+        Self { parent, size: math::dist(&lo, &hi), lo, hi, test, patch: SurfacePatch { bezier, u_range, v_range } }
     }
 }
 
@@ -59,18 +72,17 @@ impl SubPatch {
 /// A = Σ_c Y_c²,  B_c = Y_c W,
 /// ```
 ///
-/// all formed once per sub-patch by toolkit products (degrees (2m, 2n));
-/// a ball then costs one linear combination of their coefficients. Its
-/// roundoff is bounded by one number per sub-patch and ball (products of
-/// coefficient bounds bound the coefficients of products):
-///
-/// ```text
-/// ρ = F·ε·(2·Σ_c Ŷ_c·ŷb_c + K·(Σ_c Ŷ_c² + 2·Σ_c |d_c|·Ŷ_c·Ŵ + (|d|² + R²)·Ŵ²))
-/// ```
-///
-/// (Ŷ_c, Ŵ the largest |coefficients| of Y_c and W, ŷb_c that of
-/// |X_c| + |o_c|·W, K = (m+1)(n+1) + 8 terms per coefficient,
-/// F = [`FORMATION_ULPS`]), so "every coefficient of N_e above ρ" proves
+/// formed by toolkit products (degrees (2m, 2n)) for a whole patch; a
+/// sub-patch's are its parent's restricted to the sub-box (restriction
+/// commutes with products) and moved to the sub-patch's own middle o' by
+/// the same identity with δ = o' - o (A' = A - 2 δ·B + |δ|² W²,
+/// B' = B - δ W²). A ball then costs one linear combination of their
+/// coefficients. Each of A, B_c, W² carries an absolute bound of its
+/// coefficients' errors: the products' roundoff at formation (products of
+/// coefficient bounds bound the coefficients of products, F·ε·K per term,
+/// F = [`FORMATION_ULPS`], K = (m+1)(n+1) + 8), grown at every restriction
+/// by 4·(2m + 2n)·ε·max|p| and at every move by 4·ε of the magnitudes
+/// combined. "Every coefficient of N_e above its error bound" proves
 /// |S - m| > R on the whole sub-patch, as in `patch_may_touch_sphere`.
 #[derive(Debug)]
 pub(crate) struct BallTest {
@@ -78,15 +90,23 @@ pub(crate) struct BallTest {
     a: Bernstein2,
     b: [Bernstein2; 3],
     w2: Bernstein2,
-    /// F·ε·(2·Σ Ŷ_c·ŷb_c + K·Σ Ŷ_c²).
+    /// Largest |coefficient| of A, B_c, W².
+    a_max: f64,
+    b_max: [f64; 3],
+    w2_max: f64,
+    /// Absolute error bounds of the coefficients of A, B_c, W².
     a_err: f64,
-    /// F·ε·K·2·Ŷ_c·Ŵ.
     b_err: [f64; 3],
-    /// F·ε·K·Ŵ².
     w2_err: f64,
 }
 
 impl BallTest {
+    fn with_polynomials(origin: Vec3, a: Bernstein2, b: [Bernstein2; 3], w2: Bernstein2, a_err: f64, b_err: [f64; 3], w2_err: f64) -> Self {
+        let (a_max, w2_max) = (a.max_abs(), w2.max_abs());
+        let b_max = std::array::from_fn(|c| b[c].max_abs());
+        Self { origin, a, b, w2, a_max, b_max, w2_max, a_err, b_err, w2_err }
+    }
+
     fn new(patch: &RationalBezierSurface, origin: &Vec3) -> Self {
         let (du, dv) = (2 * patch.degree_u(), 2 * patch.degree_v());
         let x = patch.numerators();
@@ -107,9 +127,35 @@ impl BallTest {
             (std::array::from_fn(|c| y[c].mul(w).elevate_to(du, dv)), w.mul(w).elevate_to(du, dv))
         };
         let a_err = fe * (2.0 * (0..3).map(|c| ym[c] * ybm[c]).sum::<f64>() + k * ym.iter().map(|v| v * v).sum::<f64>());
-        let b_err = std::array::from_fn(|c| fe * k * 2.0 * ym[c] * wmax);
+        let b_err = std::array::from_fn(|c| fe * k * (ym[c] + ybm[c]) * wmax);
         let w2_err = fe * k * wmax * wmax;
-        Self { origin: *origin, a, b, w2, a_err, b_err, w2_err }
+        Self::with_polynomials(*origin, a, b, w2, a_err, b_err, w2_err)
+    }
+
+    /// The test of the sub-patch on \[u0, u1\] × \[v0, v1\] (local
+    /// parameters) about `origin`, from this one (see the type's doc).
+    fn restrict(&self, u0: f64, u1: f64, v0: f64, v1: f64, origin: &Vec3) -> Self {
+        let eps = f64::EPSILON;
+        let grow = 4.0 * (self.a.degree_u() + self.a.degree_v()) as f64 * eps;
+        let a = self.a.restrict(u0, u1, v0, v1);
+        let b: [Bernstein2; 3] = std::array::from_fn(|c| self.b[c].restrict(u0, u1, v0, v1));
+        let w2 = self.w2.restrict(u0, u1, v0, v1);
+        let (am, wm) = (a.max_abs(), w2.max_abs());
+        let bm: [f64; 3] = std::array::from_fn(|c| b[c].max_abs());
+        let d = math::sub(origin, &self.origin);
+        let dd = math::dot(&d, &d);
+        let w2_err = self.w2_err + grow * wm;
+        let b_err_r: [f64; 3] = std::array::from_fn(|c| self.b_err[c] + grow * bm[c]);
+        let a_err_r = self.a_err + grow * am;
+        let a_err = a_err_r
+            + (0..3).map(|c| 2.0 * d[c].abs() * b_err_r[c]).sum::<f64>()
+            + dd * w2_err
+            + 4.0 * eps * (am + (0..3).map(|c| 2.0 * d[c].abs() * bm[c]).sum::<f64>() + dd * wm);
+        let b_err = std::array::from_fn(|c| b_err_r[c] + d[c].abs() * w2_err + 4.0 * eps * (bm[c] + d[c].abs() * wm));
+        let mut a_moved = a.add_scaled(&b[0], -2.0 * d[0]).add_scaled(&b[1], -2.0 * d[1]).add_scaled(&b[2], -2.0 * d[2]);
+        a_moved = a_moved.add_scaled(&w2, dd);
+        let b_moved: [Bernstein2; 3] = std::array::from_fn(|c| b[c].add_scaled(&w2, -d[c]));
+        Self::with_polynomials(*origin, a_moved, b_moved, w2, a_err, b_err, w2_err)
     }
 
     /// False proves |S - ball.center| > ball.radius on the whole sub-patch.
@@ -118,7 +164,11 @@ impl BallTest {
         let r2 = ball.radius * ball.radius;
         let d2 = math::dot(&d, &d);
         let c_w = d2 - r2;
-        let err = self.a_err + (d2 + r2) * self.w2_err + (0..3).map(|c| d[c].abs() * self.b_err[c]).sum::<f64>();
+        let eps = f64::EPSILON;
+        let err = self.a_err
+            + (d2 + r2) * self.w2_err
+            + (0..3).map(|c| 2.0 * d[c].abs() * self.b_err[c]).sum::<f64>()
+            + 4.0 * eps * (self.a_max + (0..3).map(|c| 2.0 * d[c].abs() * self.b_max[c]).sum::<f64>() + (d2 + r2) * self.w2_max);
         let (a, w2) = (self.a.coeffs(), self.w2.coeffs());
         let (b0, b1, b2) = (self.b[0].coeffs(), self.b[1].coeffs(), self.b[2].coeffs());
         let (e0, e1, e2) = (2.0 * d[0], 2.0 * d[1], 2.0 * d[2]);
@@ -192,7 +242,12 @@ impl SweepTarget for SurfaceTarget<'_> {
             return false;
         }
         let mid = math::scale(&math::add_scaled(&part.lo, &part.hi, 1.0), 0.5);
-        part.test.get_or_init(|| BallTest::new(&part.patch.bezier, &mid)).may_meet(&grown)
+        part.test
+            .get_or_init(|| match &part.parent {
+                Some((p, [u0, u1, v0, v1])) if p.get().is_some() => p.get().expect("formed").restrict(*u0, *u1, *v0, *v1, &mid),
+                _ => BallTest::new(&part.patch.bezier, &mid),
+            })
+            .may_meet(&grown)
     }
 
     fn split(&self, part: &SubPatch) -> Option<Vec<SubPatch>> {
@@ -200,11 +255,14 @@ impl SweepTarget for SurfaceTarget<'_> {
         let [v0, v1] = part.patch.v_range;
         let (um, vm) = (0.5 * (u0 + u1), 0.5 * (v0 + v1));
         let b = &part.patch.bezier;
+        let sub = |s0: f64, s1: f64, t0: f64, t1: f64, ur: [f64; 2], vr: [f64; 2]| {
+            SubPatch::child(b.restrict(s0, s1, t0, t1), ur, vr, Some((part.test.clone(), [s0, s1, t0, t1])))
+        };
         Some(vec![
-            SubPatch::new(b.restrict(0.0, 0.5, 0.0, 0.5), [u0, um], [v0, vm]),
-            SubPatch::new(b.restrict(0.5, 1.0, 0.0, 0.5), [um, u1], [v0, vm]),
-            SubPatch::new(b.restrict(0.0, 0.5, 0.5, 1.0), [u0, um], [vm, v1]),
-            SubPatch::new(b.restrict(0.5, 1.0, 0.5, 1.0), [um, u1], [vm, v1]),
+            sub(0.0, 0.5, 0.0, 0.5, [u0, um], [v0, vm]),
+            sub(0.5, 1.0, 0.0, 0.5, [um, u1], [v0, vm]),
+            sub(0.0, 0.5, 0.5, 1.0, [u0, um], [vm, v1]),
+            sub(0.5, 1.0, 0.5, 1.0, [um, u1], [vm, v1]),
         ])
     }
 
