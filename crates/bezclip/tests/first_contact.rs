@@ -528,3 +528,39 @@ fn surface_clearance_matches_dense_sampling() {
     let swept = SweptSphere { radius: r, path: parabola(&x1, &v, &g1, 0.0, 1.0, 3) };
     assert_hit(&first_contact(&swept, &Shape::Surface(bump()), TOL), t_ref, 1e-7, "bump");
 }
+
+// ---------------------------------------------------------------------------
+// Through the document: FORMAT.md's fields.
+
+#[test]
+fn document_first_contact_fields() {
+    // A ball of radius 0.5 moving along x from -3 to 3 past a point at
+    // (0, 0.4): it touches when |x| = sqrt(0.25 - 0.16) = 0.3, s = 2.7 / 6.
+    // Past a point at (0, 2): no hit, clearance 1.5 at s = 1/2.
+    let text = r#"{ "version": 1, "tolerance": 1e-10,
+      "shapes": {
+        "ball": { "type": "swept_sphere", "radius": 0.5,
+                  "path": { "type": "bezier_curve", "points": [[-3, 0], [3, 0]] } },
+        "near": { "type": "point", "at": [0, 0.4] },
+        "far": { "type": "point", "at": [0, 2] } },
+      "queries": [ { "id": "near", "op": "first_contact", "a": "ball", "b": "near" },
+                   { "id": "far", "op": "first_contact", "a": "ball", "b": "far" } ] }"#;
+    let out: serde_json::Value = serde_json::from_str(&bezclip::document::run_text(text).unwrap()).unwrap();
+    let near = &out["results"][0];
+    assert_eq!(near["hit"], true);
+    assert!((near["time"].as_f64().unwrap() - 2.7 / 6.0).abs() <= 1e-10);
+    assert_eq!(near["center"].as_array().unwrap().len(), 2);
+    assert!((near["center"][0].as_f64().unwrap() + 0.3).abs() <= 1e-9);
+    assert_eq!(near["at"]["point"], serde_json::json!([0.0, 0.4]));
+    assert!(near.get("clearance").is_none());
+    let far = &out["results"][1];
+    assert_eq!(far["hit"], false);
+    assert!((far["clearance"].as_f64().unwrap() - 1.5).abs() <= 1e-10);
+    assert!((far["clearance_time"].as_f64().unwrap() - 0.5).abs() <= 1e-9);
+    assert!(far.get("time").is_none());
+    // A pair first_contact does not take is refused before anything runs.
+    let bad = text.replace(r#""b": "far""#, r#""b": "ball""#);
+    let lines = bezclip::document::run_text(&bad).unwrap_err();
+    assert_eq!(lines.len(), 1, "{lines:?}");
+    assert!(lines[0].starts_with("queries[1]"), "{lines:?}");
+}

@@ -313,3 +313,46 @@ pub fn first_contact_surface(
         .ok_or_else(|| crate::query::distance::distance_surface_point::no_patches("first_contact"))?;
     Ok(FirstContactResult::miss(gap.max(0.0), at))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn patch() -> RationalBezierSurface {
+        let pts: Vec<Vec<Vec3>> = (0..4)
+            .map(|i| (0..3).map(|j| [i as f64 * 0.7 - 1.0, j as f64 * 0.9 - 0.8, ((i * 3 + j * 5) % 7) as f64 * 0.15]).collect())
+            .collect();
+        let w: Vec<Vec<f64>> = (0..4).map(|i| (0..3).map(|j| 0.5 + ((i + 2 * j) % 4) as f64 * 0.4).collect()).collect();
+        RationalBezierSurface::new(&pts, Some(&w))
+    }
+
+    #[test]
+    fn a_derived_test_is_the_fresh_one() {
+        let p = patch();
+        let root = BallTest::new(&p, &[0.1, -0.2, 0.3]);
+        let sub = p.restrict(0.25, 0.5, 0.5, 1.0);
+        let o = [-0.4, 0.3, 0.2];
+        let derived = root.restrict(0.25, 0.5, 0.5, 1.0, &o);
+        let fresh = BallTest::new(&sub, &o);
+        let close = |x: &Bernstein2, y: &Bernstein2, err: f64| x.coeffs().iter().zip(y.coeffs()).all(|(a, b)| (a - b).abs() <= err + 1e-14);
+        assert!(close(&derived.a, &fresh.a, derived.a_err + fresh.a_err));
+        for c in 0..3 {
+            assert!(close(&derived.b[c], &fresh.b[c], derived.b_err[c] + fresh.b_err[c]));
+        }
+        assert!(close(&derived.w2, &fresh.w2, derived.w2_err + fresh.w2_err));
+    }
+
+    #[test]
+    fn the_test_never_rules_out_a_ball_that_meets_the_patch() {
+        let p = patch();
+        let sub = p.restrict(0.25, 0.5, 0.5, 1.0);
+        let derived = BallTest::new(&p, &[0.0; 3]).restrict(0.25, 0.5, 0.5, 1.0, &[-0.4, 0.3, 0.2]);
+        for k in 0..200 {
+            let (u, v) = ((k % 13) as f64 / 12.0, (k / 13 % 16) as f64 / 15.0);
+            let x = sub.eval(u, v);
+            let c = [x[0] + 0.3, x[1] - 0.1, x[2] + 0.2];
+            let touching = Sphere { center: c, radius: math::dist(&x, &c) };
+            assert!(derived.may_meet(&touching), "ball through S({u}, {v}) ruled out");
+        }
+    }
+}
