@@ -564,3 +564,46 @@ fn document_first_contact_fields() {
     assert_eq!(lines.len(), 1, "{lines:?}");
     assert!(lines[0].starts_with("queries[1]"), "{lines:?}");
 }
+
+// ---------------------------------------------------------------------------
+// Curves.
+
+#[test]
+fn curve_targets_closed_forms_and_sampling() {
+    let r = 0.3;
+    let path = segment_path([-2.0, 0.0, 0.0], [2.0, 0.0, 0.0]);
+    let swept = SweptSphere { radius: r, path: path.clone() };
+    // A straight quadratic at x = 1, z = 0.1 across the path: the ball
+    // touches it when sqrt((1 - x)² + 0.01) = r.
+    let bar = Curve::from_bezier(RationalBezierCurve::new(&[[1.0, -1.0, 0.1], [1.0, 0.0, 0.1], [1.0, 1.0, 0.1]], None, 3));
+    let x = 1.0 - (r * r - 0.01f64).sqrt();
+    let c = assert_hit(&first_contact(&swept, &Shape::Curve(bar), TOL), (x + 2.0) / 4.0, 2.0 * TOL / 4.0, "bar");
+    assert!(dist(&c.at.point, &[1.0, 0.0, 0.1]) <= 1e-6);
+    assert!((c.at.param[0] - 0.5).abs() <= 1e-6);
+    // A segment at x = 0.5, z = 1 along y: clearance 1 - r at s = 2.5 / 4.
+    let high = Curve::from_bezier(RationalBezierCurve::new(&[[0.5, -1.0, 1.0], [0.5, 1.0, 1.0]], None, 3));
+    let res = first_contact(&swept, &Shape::Curve(high), TOL);
+    assert!(!res.is_hit());
+    let (gap, at) = res.clearance.unwrap();
+    assert!((gap - (1.0 - r)).abs() <= TOL, "clearance {gap}");
+    assert!((at.time - 2.5 / 4.0).abs() <= 1e-6 && dist(&at.at.point, &[0.5, 0.0, 1.0]) <= 1e-6);
+    // The exact quarter circle of radius 1 in z = 0 and a slanted path: the
+    // reference gap is the closed-form distance to the arc (the circle
+    // where the angle falls in [0, 90°], else the nearer end point).
+    let arc = quarter_arc(1.0, 0.0);
+    let (a, b) = ([2.0, 1.5, 0.2], [-0.5, 0.1, 0.1]);
+    let pos = |s: f64| add(&a, &scale(&sub(&b, &a), s));
+    let arc_gap = |p: &V| {
+        let ang = p[1].atan2(p[0]);
+        let d = if (0.0..=std::f64::consts::FRAC_PI_2).contains(&ang) {
+            ((p[0].hypot(p[1]) - 1.0).powi(2) + p[2] * p[2]).sqrt()
+        } else {
+            dist(p, &[1.0, 0.0, 0.0]).min(dist(p, &[0.0, 1.0, 0.0]))
+        };
+        d - r
+    };
+    let s_ref = first_root(|s| arc_gap(&pos(s)), 1.0, 20000).expect("the ball reaches the arc");
+    let swept = SweptSphere { radius: r, path: segment_path(a, b) };
+    let c = assert_hit(&first_contact(&swept, &Shape::Curve(arc), TOL), s_ref, 1e-8, "arc");
+    assert!((arc_gap(&c.center)).abs() <= 2.0 * TOL);
+}

@@ -7,7 +7,7 @@
 //! so the test is sharp and no triangle is ever split.
 //!
 //! No hit: the clearance is the branch and bound minimum of the gap
-//! ([`super::sweep::min_gap_sweep`]) with the same closed form.
+//! (`sweep::min_gap_sweep`) with the same closed form.
 
 use crate::math::{self, Vec3};
 use crate::query::{Place, QueryError, QueryOptions, QueryStats};

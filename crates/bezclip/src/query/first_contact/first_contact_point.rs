@@ -1,6 +1,6 @@
 //! First contact of a swept sphere with a point: the ball of radius r
 //! reaches Q when |C(s) - Q| = r, the first zero of the degree-2n
-//! numerator |X - Q·W|² - r²W² (see [`super::first_contact_sphere`], the
+//! numerator |X - Q·W|² - r²W² (see [`mod@super::first_contact_sphere`], the
 //! same function with R = 0). No hit: the clearance is the curve–point
 //! distance minus r.
 

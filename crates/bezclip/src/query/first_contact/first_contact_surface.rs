@@ -5,7 +5,7 @@
 //! (the patch restricted to a (u, v) box, with its place in the surface's
 //! parameters); a part is tested against the ball B(m, r + ρ) of a path
 //! piece by the sign test of equation 11
-//! ([`BallTest`], the test of `patch_may_touch_sphere` prepared once per
+//! (`BallTest`, the test of `patch_may_touch_sphere` prepared once per
 //! sub-patch: the control box first, then every
 //! coefficient of N_e = Σ_c (X_c - m_c W)² - (r + ρ + tol)² W² beyond its
 //! roundoff bound). Failing sub-patches are split in four down to the cap
@@ -13,7 +13,7 @@
 //! the surface–point distance kernel on the surviving sub-patches.
 //!
 //! No hit: the clearance is the branch and bound minimum of the gap
-//! ([`super::sweep::min_gap_sweep`]) with the same parts and the same
+//! (`sweep::min_gap_sweep`) with the same parts and the same
 //! distance kernel.
 
 use crate::bernstein::bivariate::Bernstein2;
@@ -28,7 +28,7 @@ use super::sweep::{first_contact_sweep, min_gap_sweep, SweepTarget};
 use super::FirstContactResult;
 
 /// A sub-patch and where it sits in the surface's parameters, with the
-/// sphere test of equation 11 prepared for any ball (see [`BallTest`]).
+/// sphere test of equation 11 prepared for any ball (see `BallTest`).
 #[derive(Clone, Debug)]
 pub(crate) struct SubPatch {
     /// The patch restricted to its box, on \[0, 1\]², with its surface map.

@@ -12,11 +12,11 @@
 //! tolerance). Nothing steps along the path: every answer is a Bernstein
 //! problem.
 //!
-//! - **Point, sphere** ([`first_contact_point`], [`first_contact_sphere`]):
+//! - **Point, sphere** ([`first_contact_point()`], [`first_contact_sphere()`]):
 //!   e(s) = |C(s) - Q|² - (r + R)² is one Bernstein numerator per path
 //!   piece (the sphere test of equation 9); its first zero comes from the
 //!   clipping solver.
-//! - **Plane** ([`first_contact_plane`]): the signed distance d(s) (equation
+//! - **Plane** ([`first_contact_plane()`]): the signed distance d(s) (equation
 //!   6) meets ±r: the first zero of d - r or d + r.
 //! - **Curve, surface, mesh, metaballs** (the `*_curve`, `*_surface`,
 //!   `*_mesh`, `*_metaballs` files): subdivision of s, each path piece
@@ -34,7 +34,7 @@
 //! When there is no hit, `clearance` is the global minimum of g over the
 //! path: by the existing curve distance kernels where one exists (curve to
 //! point, plane, curve, metaballs: the clearance is their distance minus r),
-//! else by branch and bound with the same tests ([`sweep::min_gap_sweep`]).
+//! else by branch and bound with the same tests (`sweep::min_gap_sweep`).
 //!
 //! Tolerance: the time is located to tol / |C'| (the ball center within tol
 //! of where the gap first reaches zero within tol); the clearance is within

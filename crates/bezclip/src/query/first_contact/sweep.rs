@@ -7,9 +7,9 @@
 //! control points (center m = the middle of their box, radius ρ = the
 //! largest distance from m to one of them; rational pieces with positive
 //! weights stay in their convex hull). The target is held as *parts*
-//! ([`SweepTarget::Part`]): sub-curves, sub-patches, triangles, balls.
+//! (`SweepTarget::Part`): sub-curves, sub-patches, triangles, balls.
 //! Each part still alive is tested against the ball B(m, r + ρ) grown by
-//! the tolerance ([`SweepTarget::may_meet`]: the sign test of equation 9 or
+//! the tolerance (`SweepTarget::may_meet`: the sign test of equation 9 or
 //! 11, a closed form, a field bound); "no" is a proof that the ball never
 //! comes within tol of that part on \[a, b\]. A part that fails the test
 //! and is larger than the cap scale h = 2·sqrt(r·max(ρ, tol)) (the size of
@@ -19,13 +19,13 @@
 //! rest is split, left half first.
 //!
 //! When ρ <= tol/4 the exact distance from C(a) to the surviving parts
-//! ([`SweepTarget::distance`], the existing point-distance kernels) decides:
+//! (`SweepTarget::distance`, the existing point-distance kernels) decides:
 //! a part that was dropped is farther than r + tol from every center on
 //! the interval, so if the survivors' distance is <= r + tol it is the true
 //! one. g(a) <= tol is the first contact (every earlier interval was proven
 //! clear); otherwise g > tol - 2ρ > 0 on the whole leaf and it is dropped.
 //!
-//! [`min_gap_sweep`] is the branch and bound for the clearance: the same
+//! `min_gap_sweep` is the branch and bound for the clearance: the same
 //! parts, tested against B(m, ρ + best - tol), an interval also dropped
 //! when the exact gap at its middle point minus 2ρ is no better than the
 //! best so far, and each leaf finished by a golden-section search.
