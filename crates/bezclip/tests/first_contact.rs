@@ -607,3 +607,25 @@ fn curve_targets_closed_forms_and_sampling() {
     let c = assert_hit(&first_contact(&swept, &Shape::Curve(arc), TOL), s_ref, 1e-8, "arc");
     assert!((arc_gap(&c.center)).abs() <= 2.0 * TOL);
 }
+
+#[test]
+fn a_ball_rolling_just_above_a_patch_finishes() {
+    // The center at height r + 3·tol over a flat patch for the whole path:
+    // only intervals a few tolerances long can be cleared. The sweep either
+    // answers (no hit, clearance 3·tol) or stops at its cap with an error;
+    // it never runs on.
+    let r = 0.25;
+    let swept = SweptSphere { radius: r, path: segment_path([-0.9, 0.0, r + 3.0 * TOL], [0.9, 0.1, r + 3.0 * TOL]) };
+    let mut stats = QueryStats::default();
+    let a = Shape::SweptSphere(swept);
+    match run(Op::FirstContact, &a, &Shape::Surface(flat_patch(-1.0, 1.0, -1.0, 1.0, 0.0)), &QueryOptions::with_tolerance(TOL), &mut stats)
+    {
+        Ok(Answer::FirstContact(res)) => {
+            assert!(!res.is_hit());
+            let (gap, _) = res.clearance.unwrap();
+            assert!((gap - 3.0 * TOL).abs() <= TOL, "clearance {gap}");
+        }
+        Err(e) => assert!(e.to_string().contains("pieces"), "{e}"),
+        other => panic!("{other:?}"),
+    }
+}

@@ -33,8 +33,12 @@
 //! # Limits
 //! [`MAX_DEPTH`] levels of s and [`MAX_PARTS`] live parts per interval;
 //! past them the interval is decided by the exact distance at its ends
-//! (never silently dropped).
+//! (never silently dropped). At most [`MAX_NODES`] intervals per sweep:
+//! a path grazing the target at a gap of a few tolerances over a long
+//! stretch needs intervals that small to be cleared, and gets a
+//! [`SolveError::TooManyPieces`] error past the cap.
 
+use crate::clip::SolveError;
 use crate::curve::{Curve, CurvePiece, RationalBezierCurve};
 use crate::math::{self, Vec3};
 use crate::query::distance::distance_curve_ellipsoid::hull_radius_about;
@@ -54,6 +58,13 @@ pub const MAX_PARTS: usize = 256;
 /// A clearance leaf is an interval whose path ball is this share of the
 /// path's: small enough that the gap is unimodal on it in practice.
 const LEAF_SHARE: f64 = 1.0 / 128.0;
+
+/// Most s-intervals one sweep examines. A path that runs for a long
+/// stretch at a gap of a few tolerances (a ball rolling just above a
+/// surface) can only be cleared by intervals the size of that gap; past
+/// this cap the query stops with [`SolveError::TooManyPieces`] instead of
+/// running on (how to fix: a coarser tolerance).
+pub const MAX_NODES: usize = 1 << 16;
 
 /// Golden-section steps of one clearance leaf (0.618^64 of the leaf).
 const GOLDEN_STEPS: usize = 64;
@@ -137,9 +148,14 @@ pub(crate) fn first_contact_sweep<T: SweepTarget>(
 ) -> Result<Option<SweptPlace>, QueryError> {
     let tol = opts.tolerance;
     let roots = target.parts();
+    let mut nodes = 0usize;
     for piece in &path.pieces {
         let mut stack: Vec<(f64, f64, Vec<T::Part>, usize)> = vec![(0.0, 1.0, roots.clone(), 0)];
         while let Some((a, b, parts, depth)) = stack.pop() {
+            nodes += 1;
+            if nodes > MAX_NODES {
+                return Err(SolveError::TooManyPieces { pieces: MAX_NODES }.into());
+            }
             let (_, mid, rho) = piece_ball(&piece.bezier, a, b);
             let ball = Sphere { center: mid, radius: r + rho };
             let live = live_parts(target, &parts, &ball, cap_scale(r, rho, tol), tol);
@@ -209,9 +225,14 @@ pub(crate) fn min_gap_sweep<T: SweepTarget>(
     let Some(first) = &best else { return Ok(None) };
     let root_rho = path.pieces.iter().map(|p| piece_ball(&p.bezier, 0.0, 1.0).2).fold(first.0.abs(), f64::max);
     let leaf_rho = (LEAF_SHARE * root_rho).max(tol);
+    let mut nodes = 0usize;
     for piece in &path.pieces {
         let mut stack: Vec<(f64, f64, Vec<T::Part>, usize)> = vec![(0.0, 1.0, roots.clone(), 0)];
         while let Some((a, b, parts, depth)) = stack.pop() {
+            nodes += 1;
+            if nodes > MAX_NODES {
+                return Err(SolveError::TooManyPieces { pieces: MAX_NODES }.into());
+            }
             let (_, mid, rho) = piece_ball(&piece.bezier, a, b);
             let bound = best.as_ref().map_or(f64::INFINITY, |b| b.0);
             // Parts farther than r + best - tol from every center cannot
