@@ -39,6 +39,7 @@
 //! ]);
 //! ```
 
+pub mod bounce;
 mod check;
 pub mod clearance;
 mod output;
