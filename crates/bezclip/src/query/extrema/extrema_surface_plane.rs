@@ -41,32 +41,17 @@
 //! their formation roundoff (envelopes restricted with each cell).
 
 use crate::bernstein::bivariate::{dot, quotient_rule_numerator_u, quotient_rule_numerator_v, Bernstein2};
-use crate::clip::bivariate::{find_common_zeros_judged, is_degenerate, BivariateOptions, CommonZero, ParamBox, Vanishing, Verdict};
+use crate::clip::bivariate::{find_common_zeros_judged, BivariateOptions, CommonZeros};
+use crate::curve::Curve;
 use crate::math::{self, Vec3};
 use crate::query::curve_roots::FORMATION_ULPS;
 use crate::query::extrema::extrema_curve_plane::extrema_curve_plane;
-use crate::query::extrema::extrema_surface_point::{cell_is_point, patch_edges, place_on_patch, POINT_CELL_TOLS};
+use crate::query::surface_roots::{
+    place_on_patch, point_cell_judge, surface_stationary, Found, StationaryKernel, MAX_PARAM_TOL, POINT_CELL_TOLS, SPEED_SAFETY,
+};
 use crate::query::{ExtremaResult, ExtremumKind, Place, QueryError, QueryOptions, QueryStats};
 use crate::shape::Plane;
 use crate::surface::{RationalBezierSurface, Surface, SurfacePatch};
-
-/// Largest parameter tolerance.
-const MAX_PARAM_TOL: f64 = 1e-3;
-
-/// The parameter tolerance uses this multiple of the net's speed estimate.
-const SPEED_SAFETY: f64 = 4.0;
-
-/// Probing step (share of the unit square) for classifying a degenerate
-/// stationary point.
-const PROBE_STEP: f64 = 1e-4;
-
-/// A singular point of the parametrization: |S_u × S_v| below this share
-/// of |S_u|·|S_v|.
-const SINGULAR_SINE: f64 = 1e-8;
-
-/// Step towards the patch center at which the normal of a singular point is
-/// taken.
-const NORMAL_PROBE: f64 = 1e-6;
 
 /// At a singular point the nearby normal must be along n to this sine.
 const NORMAL_SINE: f64 = 1e-4;
@@ -134,12 +119,6 @@ impl PlaneSystem {
         Self { d, d_bound: db, f, g, envelopes: (fe, ge), options }
     }
 
-    /// True when one side of the cell is converged and the other is not.
-    fn is_thin(&self, cell: &ParamBox) -> bool {
-        let [pu, pv] = self.options.param_tol;
-        (cell.width_u() <= pu) != (cell.width_v() <= pv)
-    }
-
     /// A bound of the formation roundoff of d's coefficients.
     pub fn d_roundoff(&self) -> f64 {
         FORMATION_ULPS * f64::EPSILON * (self.d.degree_u() + self.d.degree_v() + 2) as f64 * self.d_bound.max_abs()
@@ -173,60 +152,32 @@ pub struct PlaneStationary {
     pub edge_extremes: Vec<PlaneCandidate>,
 }
 
-fn signed(bez: &RationalBezierSurface, normal: &Vec3, origin: &Vec3, u: f64, v: f64) -> f64 {
-    math::dot(normal, &math::sub(&bez.eval(u, v), origin))
+/// The plane kernel for [`surface_stationary`]: φ = n·(S - o).
+struct PlaneKernel<'a> {
+    plane: &'a Plane,
+    normal: Vec3,
 }
 
-/// min / max / saddle of a common zero of (F, G), on the signed distance.
-fn classify(bez: &RationalBezierSurface, normal: &Vec3, origin: &Vec3, z: &CommonZero, tol: f64) -> ExtremumKind {
-    let j = &z.jacobian;
-    if !is_degenerate(j) {
-        let (a, c) = (j[0][0], j[1][1]);
-        let b = 0.5 * (j[0][1] + j[1][0]);
-        let det = a * c - b * b;
-        if det < 0.0 {
-            return ExtremumKind::Saddle;
-        }
-        if det > 0.0 {
-            return if a + c > 0.0 { ExtremumKind::Min } else { ExtremumKind::Max };
-        }
+impl StationaryKernel for PlaneKernel<'_> {
+    fn solve(&self, patch: &RationalBezierSurface, tol: f64, stats: &mut QueryStats) -> Result<CommonZeros, QueryError> {
+        let sys = PlaneSystem::new(patch, &self.normal, &self.plane.origin, tol);
+        let (fe, ge) = &sys.envelopes;
+        let judge = point_cell_judge(patch, sys.options.param_tol, tol);
+        Ok(find_common_zeros_judged(&sys.f, &sys.g, Some((fe, ge)), &sys.options, stats, judge)?)
     }
-    let f0 = signed(bez, normal, origin, z.u, z.v);
-    let eps = tol * 1e-3;
-    let (mut up, mut down) = (true, true);
-    for k in 0..8 {
-        let a = k as f64 * std::f64::consts::FRAC_PI_4;
-        let (u, v) = (z.u + PROBE_STEP * a.cos(), z.v + PROBE_STEP * a.sin());
-        if !(0.0..=1.0).contains(&u) || !(0.0..=1.0).contains(&v) {
-            continue;
-        }
-        let d = signed(bez, normal, origin, u, v) - f0;
-        up &= d > eps;
-        down &= d < -eps;
-    }
-    match (up, down) {
-        (true, false) => ExtremumKind::Min,
-        (false, true) => ExtremumKind::Max,
-        _ => ExtremumKind::Saddle,
-    }
-}
 
-/// False at a singular point of the parametrization where the surface
-/// normal (taken nearby) is not along n.
-fn geometrically_stationary(bez: &RationalBezierSurface, normal: &Vec3, u: f64, v: f64) -> bool {
-    let (su, sv) = bez.partials(u, v);
-    let (nu, nv) = (math::norm(&su), math::norm(&sv));
-    if nu > 0.0 && nv > 0.0 && math::norm(&math::cross(&su, &sv)) > SINGULAR_SINE * nu * nv {
-        return true;
+    fn curve_extrema(&self, curve: &Curve, opts: &QueryOptions, stats: &mut QueryStats) -> Result<ExtremaResult, QueryError> {
+        extrema_curve_plane(curve, self.plane, opts, stats)
     }
-    let (pu, pv) = (u + NORMAL_PROBE * (0.5 - u).signum(), v + NORMAL_PROBE * (0.5 - v).signum());
-    let (a, b) = bez.partials(pu, pv);
-    let nn = math::cross(&a, &b);
-    let len = math::norm(&nn);
-    if len == 0.0 {
-        return true;
+
+    fn value(&self, point: &Vec3) -> f64 {
+        math::dot(&self.normal, &math::sub(point, &self.plane.origin))
     }
-    math::norm(&math::cross(normal, &math::scale(&nn, 1.0 / len))) <= NORMAL_SINE
+
+    /// The nearby normal must be along n (to the sine [`NORMAL_SINE`]).
+    fn normal_ok(&self, _point: &Vec3, normal: &Vec3, _tol: f64) -> bool {
+        math::norm(&math::cross(&self.normal, normal)) <= NORMAL_SINE
+    }
 }
 
 fn candidate(patch: &SurfacePatch, k: usize, s: f64, t: f64, normal: &Vec3, origin: &Vec3) -> PlaneCandidate {
@@ -254,69 +205,39 @@ pub fn surface_plane_stationary(
     let normal = plane.unit_normal();
     let origin = plane.origin;
     let mut out = PlaneStationary::default();
-    for (k, patch) in surface.patches.iter().enumerate() {
-        let bez = &patch.bezier;
-        for (curve, map) in patch_edges(bez) {
-            let e = extrema_curve_plane(&curve, plane, opts, stats)?;
-            for p in [e.min, e.max] {
-                let (s, t) = map(p.param[0]);
-                out.edge_extremes.push(candidate(patch, k, s, t, &normal, &origin));
-            }
-        }
-        let sys = PlaneSystem::new(bez, &normal, &origin, tol);
-        let (fe, ge) = &sys.envelopes;
-        let zeros = find_common_zeros_judged(&sys.f, &sys.g, Some((fe, ge)), &sys.options, stats, |cell| {
-            if sys.is_thin(cell) && cell_is_point(bez, cell, tol) {
-                Verdict::Accept
-            } else {
-                Verdict::Continue
-            }
-        })?;
-        match zeros.vanishing {
-            Vanishing::Neither => {}
-            Vanishing::Both => {
+    for found in surface_stationary(surface, &PlaneKernel { plane, normal }, opts, stats)? {
+        match found {
+            Found::Edge { patch: k, local: (s, t) } => out.edge_extremes.push(candidate(&surface.patches[k], k, s, t, &normal, &origin)),
+            Found::Whole { patch: k } => {
+                let patch = &surface.patches[k];
                 let mut c = candidate(patch, k, 0.0, 0.0, &normal, &origin);
                 c.place.kind = Some(ExtremumKind::Saddle);
                 c.place.param_interval = Some(patch.u_range);
                 out.stretches.push(c);
-                continue;
             }
-            Vanishing::F | Vanishing::G => {
-                let along_v = zeros.vanishing == Vanishing::F;
-                let curve = crate::curve::Curve::from_bezier(if along_v { bez.iso_u(0.0) } else { bez.iso_v(0.0) });
-                let e = extrema_curve_plane(&curve, plane, opts, stats)?;
-                for p in e.extrema {
-                    let t = p.param[0];
-                    let (s, tt) = if along_v { (0.0, t) } else { (t, 0.0) };
-                    let mut c = candidate(patch, k, s, tt, &normal, &origin);
-                    c.place.kind = p.kind;
-                    // The line across the patch through it; where its image
-                    // is one point (a collapsed edge: the pole of a sphere
-                    // patch), it is an isolated stationary point.
-                    let line = if along_v { bez.iso_v(tt) } else { bez.iso_u(s) };
-                    let (lo, hi) = line.control_box();
-                    if math::dist(&lo, &hi) <= POINT_CELL_TOLS * tol {
-                        if !out.points.iter().any(|o| math::dist(&o.place.point, &c.place.point) <= POINT_CELL_TOLS * tol) {
-                            out.points.push(c);
-                        }
-                        continue;
+            Found::Line { patch: k, local: (s, tt), along_v, kind, collapsed } => {
+                let patch = &surface.patches[k];
+                let mut c = candidate(patch, k, s, tt, &normal, &origin);
+                c.place.kind = kind;
+                // Where the line's image is one point (a collapsed edge: the
+                // pole of a sphere patch), it is an isolated stationary point.
+                if collapsed {
+                    if !out.points.iter().any(|o| math::dist(&o.place.point, &c.place.point) <= POINT_CELL_TOLS * tol) {
+                        out.points.push(c);
                     }
-                    c.place.param_interval = Some(if along_v { patch.u_range } else { patch.v_range });
-                    out.stretches.push(c);
+                    continue;
                 }
-                continue;
+                c.place.param_interval = Some(if along_v { patch.u_range } else { patch.v_range });
+                out.stretches.push(c);
             }
-        }
-        for z in &zeros.zeros {
-            if !geometrically_stationary(bez, &normal, z.u, z.v) {
-                continue;
+            Found::Point { patch: k, local: (s, t), kind, point } => {
+                if out.points.iter().any(|o| math::dist(&o.place.point, &point) <= POINT_CELL_TOLS * tol) {
+                    continue;
+                }
+                let mut c = candidate(&surface.patches[k], k, s, t, &normal, &origin);
+                c.place.kind = Some(kind);
+                out.points.push(c);
             }
-            let mut c = candidate(patch, k, z.u, z.v, &normal, &origin);
-            c.place.kind = Some(classify(bez, &normal, &origin, z, tol));
-            if out.points.iter().any(|o| math::dist(&o.place.point, &c.place.point) <= POINT_CELL_TOLS * tol) {
-                continue;
-            }
-            out.points.push(c);
         }
     }
     let by_param = |a: &Place, b: &Place| a.param[0].total_cmp(&b.param[0]).then(a.param[1].total_cmp(&b.param[1]));

@@ -51,30 +51,17 @@
 //! plus the cells' own roundoff.
 
 use crate::bernstein::bivariate::{dot, Bernstein2};
-use crate::clip::bivariate::{find_common_zeros_judged, is_degenerate, BivariateOptions, CommonZero, ParamBox, Vanishing, Verdict};
+use crate::clip::bivariate::{find_common_zeros_judged, BivariateOptions, CommonZeros, ParamBox, Verdict};
 use crate::curve::Curve;
 use crate::math::{self, Vec3};
 use crate::query::curve_roots::FORMATION_ULPS;
 use crate::query::extrema::extrema_curve_point::extrema_curve_point;
+use crate::query::surface_roots::{point_cell_judge, surface_stationary, Found, StationaryKernel, MAX_PARAM_TOL, SPEED_SAFETY};
 use crate::query::{ExtremaResult, ExtremumKind, Place, QueryError, QueryOptions, QueryStats};
-use crate::surface::{RationalBezierSurface, Surface, SurfacePatch};
+use crate::surface::{RationalBezierSurface, Surface};
 
-/// A cell whose image (the control box of the restricted patch) is within
-/// this many tolerances is one point (a collapsed edge: the pole of a
-/// sphere patch).
-pub const POINT_CELL_TOLS: f64 = 4.0;
-
-/// Largest parameter tolerance (a patch that hardly moves still gets its
-/// stationary points placed to 1e-3 of its parameters).
-const MAX_PARAM_TOL: f64 = 1e-3;
-
-/// Probing step (share of the unit square) for classifying a degenerate
-/// stationary point by the distance around it.
-const PROBE_STEP: f64 = 1e-4;
-
-/// The parameter tolerance uses this multiple of the net's speed estimate
-/// ([`net_speeds`](crate::surface::net_speeds)) where that is below the rigorous bound.
-const SPEED_SAFETY: f64 = 4.0;
+pub use crate::query::surface_roots::{cell_is_point, POINT_CELL_TOLS};
+pub(crate) use crate::query::surface_roots::{patch_edges, place_on_patch};
 
 /// Equations 12 and 13 on one patch for one point.
 #[derive(Clone, Debug)]
@@ -191,16 +178,8 @@ impl PatchSystem {
     /// True when one side of the cell is converged and the other is not
     /// (the cells along a collapsed edge).
     pub fn is_thin(&self, cell: &ParamBox) -> bool {
-        let [pu, pv] = self.options.param_tol;
-        (cell.width_u() <= pu) != (cell.width_v() <= pv)
+        crate::query::surface_roots::is_thin(self.options.param_tol, cell)
     }
-}
-
-/// True when the image of `cell` (its restricted control box) is within
-/// [`POINT_CELL_TOLS`] tolerances.
-pub fn cell_is_point(patch: &RationalBezierSurface, cell: &ParamBox, tol: f64) -> bool {
-    let (lo, hi) = patch.restrict(cell.u[0], cell.u[1], cell.v[0], cell.v[1]).control_box();
-    math::dist(&lo, &hi) <= POINT_CELL_TOLS * tol
 }
 
 /// A stretch of stationary points (see the module doc): the box
@@ -238,101 +217,31 @@ pub struct SurfaceStationary {
     pub edge_extremes: Vec<SurfaceCandidate>,
 }
 
-/// An edge of a patch as a curve, with the map from its curve parameter t
-/// to the patch's local (s, t).
-pub(crate) type PatchEdge = (Curve, fn(f64) -> (f64, f64));
-
-/// The four edges of a patch: u = 0, u = 1 (curves in v), v = 0, v = 1.
-pub(crate) fn patch_edges(patch: &RationalBezierSurface) -> [PatchEdge; 4] {
-    [
-        (Curve::from_bezier(patch.iso_u(0.0)), |t| (0.0, t)),
-        (Curve::from_bezier(patch.iso_u(1.0)), |t| (1.0, t)),
-        (Curve::from_bezier(patch.iso_v(0.0)), |t| (t, 0.0)),
-        (Curve::from_bezier(patch.iso_v(1.0)), |t| (t, 1.0)),
-    ]
+/// The point kernel for [`surface_stationary`]: φ = |S - q|.
+struct PointKernel<'a> {
+    q: &'a Vec3,
 }
 
-/// A place on a patch at local (s, t).
-pub(crate) fn place_on_patch(patch: &SurfacePatch, s: f64, t: f64) -> Place {
-    Place { param: crate::query::Params::from_slice(&patch.to_surface_params(s, t)), point: patch.bezier.eval(s, t), ..Default::default() }
-}
-
-/// D = |S - Q|² at local (u, v).
-fn dist2(patch: &RationalBezierSurface, q: &Vec3, u: f64, v: f64) -> f64 {
-    let p = patch.eval(u, v);
-    let d = math::sub(&p, q);
-    math::dot(&d, &d)
-}
-
-/// min / max / saddle of a common zero of (f, g): by the Jacobian (W³/2
-/// times the Hessian of D) where it is regular, else by probing D on a
-/// small circle around the point.
-pub fn classify(patch: &RationalBezierSurface, q: &Vec3, z: &CommonZero, tol: f64) -> ExtremumKind {
-    let j = &z.jacobian;
-    if !is_degenerate(j) {
-        let (a, c) = (j[0][0], j[1][1]);
-        let b = 0.5 * (j[0][1] + j[1][0]);
-        let det = a * c - b * b;
-        if det < 0.0 {
-            return ExtremumKind::Saddle;
-        }
-        if det > 0.0 {
-            return if a + c > 0.0 { ExtremumKind::Min } else { ExtremumKind::Max };
-        }
+impl StationaryKernel for PointKernel<'_> {
+    fn solve(&self, patch: &RationalBezierSurface, tol: f64, stats: &mut QueryStats) -> Result<CommonZeros, QueryError> {
+        let sys = PatchSystem::new(patch, self.q, tol);
+        sys.solve(false, stats, point_cell_judge(patch, sys.options.param_tol, tol))
     }
-    let d0 = dist2(patch, q, z.u, z.v).sqrt();
-    let eps = tol * 1e-3;
-    let (mut up, mut down) = (true, true);
-    for k in 0..8 {
-        let a = k as f64 * std::f64::consts::FRAC_PI_4;
-        let (u, v) = (z.u + PROBE_STEP * a.cos(), z.v + PROBE_STEP * a.sin());
-        if !(0.0..=1.0).contains(&u) || !(0.0..=1.0).contains(&v) {
-            continue;
-        }
-        let d = dist2(patch, q, u, v).sqrt() - d0;
-        up &= d > eps;
-        down &= d < -eps;
-    }
-    match (up, down) {
-        (true, false) => ExtremumKind::Min,
-        (false, true) => ExtremumKind::Max,
-        _ => ExtremumKind::Saddle,
-    }
-}
 
-/// A singular point of the parametrization: |S_u × S_v| below this share
-/// of |S_u|·|S_v| (or a partial below it relative to the other).
-const SINGULAR_SINE: f64 = 1e-8;
-
-/// Step (share of the unit square) towards the patch center at which the
-/// normal of a singular point is taken.
-const NORMAL_PROBE: f64 = 1e-6;
-
-/// True unless (u, v) is a singular point of the parametrization (a
-/// collapsed edge: the pole of a sphere patch, where S_v = 0) at which
-/// S - Q is not normal to the surface. There (f, g) vanish for a reason of
-/// the parametrization only: at the pole g ≡ 0 along the edge, and f = 0
-/// where the meridian is perpendicular to S - Q, but the distance on the
-/// surface is not stationary unless S - Q is along the pole's normal. The
-/// normal is taken at a nearby regular point; S - Q must be normal to it to
-/// within [`POINT_CELL_TOLS`] tolerances.
-fn geometrically_stationary(patch: &RationalBezierSurface, q: &Vec3, u: f64, v: f64, tol: f64) -> bool {
-    let (su, sv) = patch.partials(u, v);
-    let (nu, nv) = (math::norm(&su), math::norm(&sv));
-    let n = math::cross(&su, &sv);
-    if math::norm(&n) > SINGULAR_SINE * nu * nv && nu > 0.0 && nv > 0.0 {
-        return true;
+    fn curve_extrema(&self, curve: &Curve, opts: &QueryOptions, stats: &mut QueryStats) -> Result<ExtremaResult, QueryError> {
+        extrema_curve_point(curve, self.q, opts, stats)
     }
-    let (pu, pv) = (u + NORMAL_PROBE * (0.5 - u).signum(), v + NORMAL_PROBE * (0.5 - v).signum());
-    let (a, b) = patch.partials(pu, pv);
-    let normal = math::cross(&a, &b);
-    let len = math::norm(&normal);
-    if len == 0.0 {
-        return true;
+
+    fn value(&self, point: &Vec3) -> f64 {
+        math::dist(point, self.q)
     }
-    let r = math::sub(&patch.eval(u, v), q);
-    let tangential = math::norm(&math::cross(&r, &math::scale(&normal, 1.0 / len)));
-    tangential <= POINT_CELL_TOLS * tol
+
+    /// S - Q must be along the surface normal: its tangential part within
+    /// [`POINT_CELL_TOLS`] tolerances.
+    fn normal_ok(&self, point: &Vec3, normal: &Vec3, tol: f64) -> bool {
+        let r = math::sub(point, self.q);
+        math::norm(&math::cross(&r, normal)) <= POINT_CELL_TOLS * tol
+    }
 }
 
 /// Every stationary point of |S - q| on every patch (each once, sorted by
@@ -353,67 +262,37 @@ pub fn surface_stationary_points(
     if surface.patches.is_empty() {
         return Err(crate::query::distance::distance_surface_point::no_patches("extrema"));
     }
-    let tol = opts.tolerance;
     let mut out = SurfaceStationary { points: Vec::new(), stretches: Vec::new(), edge_extremes: Vec::new() };
-    for patch in &surface.patches {
-        let bez = &patch.bezier;
-        for (curve, map) in patch_edges(bez) {
-            let e = extrema_curve_point(&curve, q, opts, stats)?;
-            for p in [e.min, e.max] {
-                let (s, t) = map(p.param[0]);
-                let place = place_on_patch(patch, s, t);
+    for found in surface_stationary(surface, &PointKernel { q }, opts, stats)? {
+        match found {
+            Found::Edge { patch, local: (s, t) } => {
+                let place = place_on_patch(&surface.patches[patch], s, t);
                 out.edge_extremes.push(SurfaceCandidate { distance: math::dist(&place.point, q), place });
             }
-        }
-        let sys = PatchSystem::new(bez, q, tol);
-        let zeros =
-            sys.solve(
-                false,
-                stats,
-                |cell| if sys.is_thin(cell) && cell_is_point(bez, cell, tol) { Verdict::Accept } else { Verdict::Continue },
-            )?;
-        match zeros.vanishing {
-            Vanishing::Neither => {}
-            Vanishing::Both => {
+            Found::Whole { patch } => {
+                let patch = &surface.patches[patch];
                 let mut place = place_on_patch(patch, 0.0, 0.0);
                 place.kind = Some(ExtremumKind::Saddle);
                 place.param_interval = Some(patch.u_range);
                 let distance = math::dist(&place.point, q);
                 out.stretches.push(SurfaceStretch { u: patch.u_range, v: patch.v_range, place, distance });
-                continue;
             }
-            Vanishing::F | Vanishing::G => {
-                // D depends on one parameter only: the edge curve along it
-                // has the stationary values; each is a line across the patch.
-                let along_v = zeros.vanishing == Vanishing::F;
-                let curve = Curve::from_bezier(if along_v { bez.iso_u(0.0) } else { bez.iso_v(0.0) });
-                let e = extrema_curve_point(&curve, q, opts, stats)?;
-                for p in e.extrema {
-                    let t = p.param[0];
-                    let (s, tt) = if along_v { (0.0, t) } else { (t, 0.0) };
-                    let mut place = place_on_patch(patch, s, tt);
-                    place.kind = p.kind;
-                    let [su, sv] = patch.to_surface_params(s, tt);
-                    let (u, v) = if along_v { (patch.u_range, [sv, sv]) } else { ([su, su], patch.v_range) };
-                    place.param_interval = Some(if along_v { patch.u_range } else { patch.v_range });
-                    let distance = math::dist(&place.point, q);
-                    out.stretches.push(SurfaceStretch { u, v, place, distance });
-                }
-                continue;
+            Found::Line { patch, local: (s, tt), along_v, kind, .. } => {
+                let patch = &surface.patches[patch];
+                let mut place = place_on_patch(patch, s, tt);
+                place.kind = kind;
+                let [su, sv] = patch.to_surface_params(s, tt);
+                let (u, v) = if along_v { (patch.u_range, [sv, sv]) } else { ([su, su], patch.v_range) };
+                place.param_interval = Some(if along_v { patch.u_range } else { patch.v_range });
+                let distance = math::dist(&place.point, q);
+                out.stretches.push(SurfaceStretch { u, v, place, distance });
             }
-        }
-        for z in &zeros.zeros {
-            if !geometrically_stationary(bez, q, z.u, z.v, tol) {
-                continue;
+            Found::Point { patch, local: (s, t), kind, .. } => {
+                let mut place = place_on_patch(&surface.patches[patch], s, t);
+                place.kind = Some(kind);
+                let distance = math::dist(&place.point, q);
+                out.points.push(SurfaceCandidate { place, distance });
             }
-            let mut place = place_on_patch(patch, z.u, z.v);
-            place.kind = Some(classify(bez, q, z, tol));
-            let distance = math::dist(&place.point, q);
-            // A zero on a joint between patches is found in both.
-            if out.points.iter().any(|c| math::dist(&c.place.point, &place.point) <= POINT_CELL_TOLS * tol) {
-                continue;
-            }
-            out.points.push(SurfaceCandidate { place, distance });
         }
     }
     let by_param = |a: &Place, b: &Place| a.param[0].total_cmp(&b.param[0]).then(a.param[1].total_cmp(&b.param[1]));
