@@ -69,6 +69,27 @@ pub fn compose_rational(f: &Bernstein, num: &Bernstein, den: &Bernstein) -> Bern
     compose_homogeneous(f, num, &den.sub(num))
 }
 
+/// The bivariate [`compose_homogeneous`]: Σ_k c_k C(m,k) u^k v^(m-k) for
+/// f = Σ c_k B_k^m and tensor-product polynomials u(s, t), v(s, t), by de
+/// Casteljau with the polynomial arguments (v, u). Degrees
+/// m · (max deg_u, max deg_v) of u and v (the metaball field on a patch:
+/// u = A/R², v = -N/R², u + v = W²).
+pub fn compose_homogeneous2(
+    f: &Bernstein,
+    u: &super::bivariate::Bernstein2,
+    v: &super::bivariate::Bernstein2,
+) -> super::bivariate::Bernstein2 {
+    use super::bivariate::Bernstein2;
+    let m = f.degree();
+    let mut b: Vec<Bernstein2> = f.coeffs().iter().map(|&c| Bernstein2::constant(c, 0, 0)).collect();
+    for r in 1..=m {
+        for k in 0..=m - r {
+            b[k] = b[k].mul(v).add(&b[k + 1].mul(u));
+        }
+    }
+    b.swap_remove(0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -107,6 +128,21 @@ mod tests {
         for i in 0..=10 {
             let t = i as f64 / 10.0;
             assert!((g.eval(t) - (1.0 + 2.0 * s.eval(t))).abs() < 1e-14);
+        }
+    }
+
+    #[test]
+    fn bivariate_homogeneous_composition() {
+        use crate::bernstein::bivariate::Bernstein2;
+        let f = Bernstein::new(&[1.0, 5.0 / 27.0, 0.0, 0.0]);
+        let u = Bernstein2::new(1, 2, vec![0.1, 0.4, 0.3, 0.7, 0.2, 0.5]);
+        let v = Bernstein2::new(2, 1, vec![0.9, 0.6, 0.2, 0.8, 0.3, 0.4]);
+        let g = compose_homogeneous2(&f, &u, &v);
+        assert_eq!((g.degree_u(), g.degree_v()), (6, 6));
+        for (s, t) in [(0.0, 0.0), (0.3, 0.8), (1.0, 0.25), (0.6, 0.6)] {
+            let (a, b) = (u.eval(s, t), v.eval(s, t));
+            let want = a.powi(0) * b.powi(3) + 5.0 / 27.0 * 3.0 * a * b * b;
+            assert!((g.eval(s, t) - want).abs() < 1e-14, "{s} {t}");
         }
     }
 }

@@ -129,6 +129,23 @@ fn route(op: Op, a: &Shape, b: &Shape, opts: &QueryOptions, stats: &mut QuerySta
         (Op::Intersect, S::Surface(f), S::Sphere(s)) => {
             go!(SurfaceIntersect, intersection_surface_sphere::intersection_surface_sphere(f, s, opts, stats))
         }
+        (Op::Intersect, S::Surface(f), S::Plane(p)) => {
+            go!(SurfaceIntersect, intersection_surface_plane::intersection_surface_plane(f, p, opts, stats))
+        }
+        (Op::Touches, S::Surface(f), S::Ellipsoid(e)) => quick!(touches_surface_ellipsoid::touches_surface_ellipsoid(f, e, opts)),
+        (Op::Intersect, S::Surface(f), S::Ellipsoid(e)) => {
+            go!(SurfaceIntersect, intersection_surface_ellipsoid::intersection_surface_ellipsoid(f, e, opts, stats))
+        }
+        (Op::Distance, S::Surface(f), S::Ellipsoid(e)) => {
+            go!(Distance, distance_surface_ellipsoid::distance_surface_ellipsoid(f, e, opts, stats))
+        }
+        (Op::Touches, S::Surface(f), S::Metaballs(m)) => quick!(touches_surface_metaballs::touches_surface_metaballs(f, m, opts)),
+        (Op::Intersect, S::Surface(f), S::Metaballs(m)) => {
+            go!(SurfaceIntersect, intersection_surface_metaballs::intersection_surface_metaballs(f, m, opts, stats))
+        }
+        (Op::Distance, S::Surface(f), S::Metaballs(m)) => {
+            go!(Distance, distance_surface_metaballs::distance_surface_metaballs(f, m, opts, stats))
+        }
         (Op::Touches, S::Curve(c), S::Ellipsoid(e)) => quick!(touches_curve_ellipsoid::touches_curve_ellipsoid(c, e, opts)),
         (Op::Intersect, S::Curve(c), S::Ellipsoid(e)) => {
             go!(Intersect, intersection_curve_ellipsoid::intersection_curve_ellipsoid(c, e, opts, stats))

@@ -17,6 +17,7 @@ pub mod extrema;
 pub mod intersection;
 pub mod linear;
 pub mod surface_roots;
+pub mod surface_tracing;
 pub mod touches;
 
 use crate::clip::{SolveError, SolveStats};

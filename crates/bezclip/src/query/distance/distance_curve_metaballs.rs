@@ -91,7 +91,7 @@ fn profile(s: f64) -> f64 {
 }
 
 /// The solid as balls, when no two supports overlap (module docs, step 3).
-fn separate_spheres(mb: &Metaballs) -> Option<Vec<Sphere>> {
+pub(crate) fn separate_spheres(mb: &Metaballs) -> Option<Vec<Sphere>> {
     let n = mb.balls.len();
     for i in 0..n {
         for j in i + 1..n {
@@ -205,7 +205,7 @@ fn lagrange_foot(mb: &Metaballs, x: &Vec3, y0: &Vec3, dim: usize) -> Option<Vec3
 }
 
 /// Probes and lower bounds for metaballs (module docs, step 4).
-struct MetaballOracle<'a> {
+pub(crate) struct MetaballOracle<'a> {
     mb: &'a Metaballs,
     dim: usize,
     tol: f64,
@@ -220,7 +220,7 @@ struct MetaballOracle<'a> {
 }
 
 impl<'a> MetaballOracle<'a> {
-    fn new(mb: &'a Metaballs, dim: usize, tol: f64) -> Self {
+    pub(crate) fn new(mb: &'a Metaballs, dim: usize, tol: f64) -> Self {
         let t = mb.threshold;
         let q_all = positive_strength(mb, 0..mb.balls.len());
         let union = iso_level(t / q_all).sqrt();
@@ -343,7 +343,7 @@ impl SolidOracle for MetaballOracle<'_> {
 /// (D_i, R_i, q_i) (lower bounds D_i of the distances to the centers, q_i > 0):
 /// every point within δ of the set has F <= Φ(δ) < T. Bisection on the
 /// non-decreasing Φ; the lower end (where Φ < T was checked) is returned.
-fn field_gap_bound(near: &[(f64, f64, f64)], t: f64) -> f64 {
+pub(crate) fn field_gap_bound(near: &[(f64, f64, f64)], t: f64) -> f64 {
     let phi = |delta: f64| -> f64 { near.iter().map(|&(di, r, q)| q * profile(((di - delta).max(0.0) / r).powi(2))).sum() };
     if phi(0.0) >= t {
         return 0.0;

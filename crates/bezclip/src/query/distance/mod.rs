@@ -6,6 +6,8 @@ pub mod distance_curve_metaballs;
 pub mod distance_curve_plane;
 pub mod distance_curve_point;
 pub mod distance_curve_sphere;
+pub mod distance_surface_ellipsoid;
+pub mod distance_surface_metaballs;
 pub mod distance_surface_plane;
 pub mod distance_surface_point;
 pub mod distance_surface_sphere;

@@ -5,4 +5,7 @@ pub mod intersection_curve_line;
 pub mod intersection_curve_metaballs;
 pub mod intersection_curve_plane;
 pub mod intersection_curve_sphere;
+pub mod intersection_surface_ellipsoid;
+pub mod intersection_surface_metaballs;
+pub mod intersection_surface_plane;
 pub mod intersection_surface_sphere;
