@@ -25,7 +25,9 @@
 //! continued beyond s = 1), whichever is smaller; the error times W⁶ goes
 //! into the envelope and the cell is inexact (split until empty, inside or
 //! tiny; f and f' vanish at s = 1, so the error falls as the square of the
-//! cell size).
+//! cell size). Once the error is under [`EXACT_SHARE`] of tol·Γ the cell
+//! counts as exact: its polynomial is that close to W⁶ (T - F), so arcs
+//! traced on it stay within the tolerance band.
 //!
 //! # Tolerance
 //!
@@ -55,6 +57,14 @@ use crate::surface::{RationalBezierSurface, Surface};
 
 /// A ball's s - 1 within this of 0 (relative) counts as crossing the cell.
 const SUPPORT_MARGIN: f64 = 1e-12;
+
+/// A touching on an iso-line is re-checked at these many parameter
+/// tolerances to either side.
+const RECHECK_PTOLS: [f64; 4] = [4.0, 16.0, 64.0, 256.0];
+
+/// A cell crossed by a support sphere counts as exact when the error of
+/// its polynomial is at most this share of tol·Γ.
+const EXACT_SHARE: f64 = 1.0 / 16.0;
 
 /// The metaball field on one patch as a traced field.
 pub(crate) struct MetaballField<'a> {
@@ -133,6 +143,11 @@ impl TracedField for MetaballField<'_> {
             let v = ni.scale(-1.0 / r2);
             n = n.add_scaled(&compose_homogeneous2(&self.profile, &u, &v), -b.strength);
         }
+        // A support crossing whose error is a small share of the tolerance
+        // band leaves the polynomial good enough to certify and refine on.
+        if !exact && err <= EXACT_SHARE * self.tol * slope {
+            exact = true;
+        }
         let mut env = w6.scale(self.tol * slope + err);
         for e in env.coeffs_mut() {
             *e += self.roundoff;
@@ -146,7 +161,44 @@ impl TracedField for MetaballField<'_> {
 
     fn line_zeros(&self, line: &RationalBezierCurve, stats: &mut QueryStats) -> Result<Vec<(f64, bool)>, QueryError> {
         let (zeros, _stretches) = metaball_zeros(&Curve::from_bezier(line.clone()), self.mb, self.tol, stats)?;
-        Ok(zeros.iter().map(|z| (z.t, z.tangent)).collect())
+        // A crossing next to a support cut can come back flagged as a
+        // touching at the cut (where the support sphere meets the iso-surface
+        // the field is within the envelope along a stretch): F - T changing
+        // sign across it, at one of [`RECHECK_PTOLS`] parameter tolerances to
+        // either side, makes it a crossing, placed by bisection there.
+        let ptol = line.param_tolerance(self.tol);
+        let side = |t: f64| self.mb.field(&line.eval(t)) - self.mb.threshold;
+        Ok(zeros
+            .iter()
+            .map(|z| {
+                if !z.tangent {
+                    return (z.t, false);
+                }
+                for k in RECHECK_PTOLS {
+                    let (a, b) = (z.t - k * ptol, z.t + k * ptol);
+                    if a < 0.0 || b > 1.0 {
+                        break;
+                    }
+                    let (fa, fb) = (side(a), side(b));
+                    if fa * fb < 0.0 {
+                        let (mut lo, mut hi) = (a, b);
+                        for _ in 0..200 {
+                            let m = 0.5 * (lo + hi);
+                            if m <= lo || m >= hi || hi - lo <= 1e-3 * ptol {
+                                break;
+                            }
+                            if (side(m) < 0.0) == (fa < 0.0) {
+                                lo = m;
+                            } else {
+                                hi = m;
+                            }
+                        }
+                        return (0.5 * (lo + hi), false);
+                    }
+                }
+                (z.t, true)
+            })
+            .collect())
     }
 
     fn gradient(&self, x: &Vec3) -> Vec3 {
