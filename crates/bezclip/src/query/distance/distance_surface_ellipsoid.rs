@@ -10,8 +10,8 @@
 //!    the curve kernel, [`point_ellipsoid_distance`]): exact to the last
 //!    bit, with the foot point z and the outward normal ν.
 //! 2. **Branch and bound over (u, v)** ([`surface_solid_distance`]). A
-//!    sub-patch (a [`RationalBezierSurface::restrict`] of a patch, weights
-//!    > 0) lies in the convex hull of its control points P_k. With the probe
+//!    sub-patch (a [`RationalBezierSurface::restrict`] of a patch, with
+//!    positive weights) lies in the convex hull of its control points P_k. With the probe
 //!    at its center point m (distance d, foot z, normal ν), two rigorous
 //!    lower bounds hold on it:
 //!    - the solid lies in the half space ν·(x - z) <= 0 (z is the nearest
