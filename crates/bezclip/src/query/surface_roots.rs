@@ -91,7 +91,7 @@ pub fn is_thin(param_tol: [f64; 2], cell: &ParamBox) -> bool {
 }
 
 /// What a surface `extrema` kernel supplies to [`surface_stationary`].
-pub(crate) trait StationaryKernel {
+pub trait StationaryKernel {
     /// The common zeros of (f, g) on one patch, a thin cell whose image is
     /// one point accepted as one zero ([`point_cell_judge`]).
     fn solve(&self, patch: &RationalBezierSurface, tol: f64, stats: &mut QueryStats) -> Result<CommonZeros, QueryError>;
@@ -111,7 +111,7 @@ pub(crate) trait StationaryKernel {
 
 /// What [`surface_stationary`] finds on one patch, in local parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) enum Found {
+pub enum Found {
     /// The global min or max of φ on an edge of the patch.
     Edge {
         /// Patch index.
@@ -156,7 +156,7 @@ pub(crate) enum Found {
 ///
 /// # Errors
 /// The solver's caps and the curve kernel's errors.
-pub(crate) fn surface_stationary<K: StationaryKernel>(
+pub fn surface_stationary<K: StationaryKernel>(
     surface: &Surface,
     kernel: &K,
     opts: &QueryOptions,
@@ -216,11 +216,7 @@ pub(crate) fn surface_stationary<K: StationaryKernel>(
 
 /// The judge every surface `extrema` kernel hands the solver: a thin cell
 /// whose image is one point is one zero.
-pub(crate) fn point_cell_judge<'a>(
-    patch: &'a RationalBezierSurface,
-    param_tol: [f64; 2],
-    tol: f64,
-) -> impl FnMut(&ParamBox) -> Verdict + 'a {
+pub fn point_cell_judge<'a>(patch: &'a RationalBezierSurface, param_tol: [f64; 2], tol: f64) -> impl FnMut(&ParamBox) -> Verdict + 'a {
     move |cell| if is_thin(param_tol, cell) && cell_is_point(patch, cell, tol) { Verdict::Accept } else { Verdict::Continue }
 }
 

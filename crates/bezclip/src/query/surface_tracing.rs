@@ -10,13 +10,14 @@
 //! S(u, v) (negative inside), as a [`Bernstein2`] on any cell of the
 //! parameter square, with its envelope E (|N| <= E is "within the
 //! tolerance of the zero set", plus the roundoff of forming N). For a ball
-//! N = Σ_c (X_c - c_c W)² - R² W² (the zero set test of equation 11, degrees
+//! N = Σ_c (X_c - c_c W)² - R² W² (the sphere test of equation 11, degrees
 //! (2m, 2n)); for a plane the signed-distance numerator n·X - (n·o)·W
 //! (degrees (m, n)); for metaballs one composed polynomial per cell whose
 //! set of active balls is fixed (degrees (6m, 6n)). A cell on which N is
 //! not one polynomial (a metaball's support sphere crosses it) is *inexact*:
 //! its envelope also bounds the difference to the polynomial used, and it
-//! is never certified or flat, only split (or found empty, or tiny).
+//! is never certified or flat, only split (or found empty, or tiny), unless
+//! the field says that difference is a small share of the tolerance band.
 //! The crossings along iso-parameter lines come from the field's curve
 //! kernel on the line (the same function along a rational curve).
 //!
@@ -33,9 +34,9 @@
 //! cells of any sizes see the same crossings. A cell, with N restricted to
 //! it, is
 //!
-//! - **empty** when every coefficient of N exceeds that of E (outside the
-//!   ball beyond the tolerance), or every one is below -E (inside; the
-//!   patch then meets the solid ball);
+//! - **empty** when every coefficient of N exceeds that of E (outside
+//!   beyond the tolerance), or every one is below -E (inside; the patch
+//!   then meets a solid: [`TracedField::solid`]);
 //! - **certified** when ∂N/∂v (or ∂N/∂u) has coefficients of one sign
 //!   beyond roundoff: N is strictly monotone along every u-line in the cell,
 //!   so the zero set in the cell is a union of graphs v = g(u) over disjoint
@@ -89,7 +90,8 @@
 //! polylines of different patches whose ends coincide (within
 //! [`JOIN_TOLS`] tolerances) are joined across the seam, and a joined one
 //! that comes back to its start is closed. `intersects` is true when there
-//! is a curve, a touching point, or a part of the patch inside the ball.
+//! is a curve, a touching point, a patch within the tolerance of the zero
+//! set, or a part of the patch inside a solid.
 //!
 //! # Limits
 //!
@@ -146,7 +148,7 @@ pub const JOIN_TOLS: f64 = 64.0;
 
 /// N on one cell of a patch, with its envelope.
 #[derive(Clone, Debug)]
-pub(crate) struct CellFunction {
+pub struct CellFunction {
     /// N restricted to the cell (local parameters).
     pub n: Bernstein2,
     /// Its envelope at the same degrees (coefficients >= 0).
@@ -157,7 +159,7 @@ pub(crate) struct CellFunction {
 
 /// An implicit function on one patch, as the tracer needs it (see the
 /// module doc).
-pub(crate) trait TracedField {
+pub trait TracedField {
     /// N and its envelope on the cell \[u0, u1\] × \[v0, v1\] of the patch.
     fn on_cell(&self, u0: f64, u1: f64, v0: f64, v1: f64) -> CellFunction;
 
@@ -195,7 +197,7 @@ pub(crate) trait TracedField {
 }
 
 /// What a kernel makes of one patch before tracing.
-pub(crate) enum Prefilter<F> {
+pub enum Prefilter<F> {
     /// The patch cannot meet the shape (beyond the tolerance).
     Skip,
     /// The patch lies inside the solid (beyond the tolerance).
@@ -210,7 +212,7 @@ pub(crate) enum Prefilter<F> {
 ///
 /// # Errors
 /// [`MAX_CELLS`] cells on a patch; the curve kernels' errors.
-pub(crate) fn trace_surface<F: TracedField>(
+pub fn trace_surface<F: TracedField>(
     surface: &Surface,
     mut make: impl FnMut(&RationalBezierSurface) -> Prefilter<F>,
     tol: f64,
@@ -265,7 +267,7 @@ pub(crate) fn trace_surface<F: TracedField>(
 
 /// The merge radius of touchings against a zero set of radius of curvature
 /// `radius`: 4·√(2·radius·tol) + [`JOIN_TOLS`]·tol.
-pub(crate) fn merge_radius_for(radius: f64, tol: f64) -> f64 {
+pub fn merge_radius_for(radius: f64, tol: f64) -> f64 {
     4.0 * (2.0 * radius * tol).sqrt() + JOIN_TOLS * tol
 }
 

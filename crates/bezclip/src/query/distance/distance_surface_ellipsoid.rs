@@ -7,9 +7,9 @@
 //! dist(surface, E) = min_{u,v} g(S(u, v)), g(x) = dist(x, E).
 //!
 //! 1. **Point–ellipsoid distance** (Eberly's robust bisection, shared with
-//!    the curve kernel, [`point_ellipsoid_distance`]): exact to the last
+//!    the curve kernel, `point_ellipsoid_distance`): exact to the last
 //!    bit, with the foot point z and the outward normal ν.
-//! 2. **Branch and bound over (u, v)** ([`surface_solid_distance`]). A
+//! 2. **Branch and bound over (u, v)** (`surface_solid_distance`). A
 //!    sub-patch (a [`RationalBezierSurface::restrict`] of a patch, with
 //!    positive weights) lies in the convex hull of its control points P_k. With the probe
 //!    at its center point m (distance d, foot z, normal ν), two rigorous

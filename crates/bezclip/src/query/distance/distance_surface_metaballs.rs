@@ -9,7 +9,7 @@
 //!    for q = 1, T = 1/2), and the distance is the least surface–ball
 //!    distance ([`distance_surface_sphere`], exact by the point kernel).
 //! 3. **Overlapping balls: branch and bound over (u, v)**
-//!    ([`surface_solid_distance`]) with the curve kernel's probes (the
+//!    (`surface_solid_distance`) with the curve kernel's probes (the
 //!    first crossing of F = T along segments to the ball centers by exact
 //!    1D clipping, then Newton on the Lagrange conditions; every probe
 //!    returns a point of the solid, so every upper bound is attained) and a

@@ -25,7 +25,7 @@
 //! continued beyond s = 1), whichever is smaller; the error times W⁶ goes
 //! into the envelope and the cell is inexact (split until empty, inside or
 //! tiny; f and f' vanish at s = 1, so the error falls as the square of the
-//! cell size). Once the error is under [`EXACT_SHARE`] of tol·Γ the cell
+//! cell size). Once the error is under `EXACT_SHARE` of tol·Γ the cell
 //! counts as exact: its polynomial is that close to W⁶ (T - F), so arcs
 //! traced on it stay within the tolerance band.
 //!
@@ -34,7 +34,7 @@
 //! |F - T| <= Γ·gap with Γ = Σ |q_i|·1.6/R_i over the balls that reach the
 //! cell, so the envelope is W⁶·(tol·Γ + error) plus the roundoff of the
 //! composition; along iso-parameter lines the curve kernel
-//! ([`metaball_zeros`]) finds the crossings exactly. Touchings are kept
+//! (`metaball_zeros`) finds the crossings exactly. Touchings are kept
 //! when their first-order gap |F - T| / |∇F| is within tol.
 //!
 //! A lone ball of strength q is the sphere of radius R·√(s*(T/q)): f(s) = T
