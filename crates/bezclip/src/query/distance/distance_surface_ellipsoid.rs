@@ -60,6 +60,18 @@ pub(crate) trait SurfaceOracle {
     /// A rigorous lower bound of dist(sub-patch, solid), given the probe at
     /// its center point `mid`.
     fn lower_bound(&self, sub: &RationalBezierSurface, mid: &Vec3, probe: Option<&Probe>) -> f64;
+
+    /// [`SurfaceOracle::lower_bound`] uses the probe at the center (else a
+    /// sub-patch is probed only when its bound keeps it).
+    const BOUND_USES_PROBE: bool = true;
+
+    /// The limit of [`SurfaceOracle::lower_bound`] for a sub-patch shrinking
+    /// to the point x: no subdivision near x proves more. The probe
+    /// distance for an exact oracle (the default).
+    fn point_lower_bound(&self, x: &Vec3, probe: Option<&Probe>) -> f64 {
+        let _ = x;
+        probe.map_or(0.0, |p| p.distance)
+    }
 }
 
 /// Limits of the surface branch and bound.
@@ -69,6 +81,10 @@ pub(crate) struct PatchSearchLimits {
     pub max_depth: u32,
     /// Most sub-patches examined in all.
     pub max_nodes: usize,
+    /// When set to a depth: from that depth on, a sub-patch whose center's
+    /// [`SurfaceOracle::point_lower_bound`] is below the best distance (less
+    /// tol/2) is a leaf (no subdivision can prove it), left to the polish.
+    pub stall: Option<u32>,
 }
 
 /// The closest point found on a surface.
@@ -95,6 +111,8 @@ struct Node {
     v: [f64; 2],
     depth: u32,
     probe: Option<Probe>,
+    /// The bound stalled: a leaf when popped.
+    stalled: bool,
 }
 
 impl Node {
@@ -243,7 +261,7 @@ pub(crate) fn surface_solid_distance<O: SurfaceOracle>(
         }
         let (mid, pr) = search.sample(k, 0.5, 0.5, None, stats)?;
         let lb = oracle.lower_bound(&patch.bezier, &mid, pr.as_ref());
-        heap.push(Node { lb, patch: k, u: [0.0, 1.0], v: [0.0, 1.0], depth: 0, probe: pr });
+        heap.push(Node { lb, patch: k, u: [0.0, 1.0], v: [0.0, 1.0], depth: 0, probe: pr, stalled: false });
     }
     let mut examined = 0usize;
     while let Some(node) = heap.pop() {
@@ -251,7 +269,7 @@ pub(crate) fn surface_solid_distance<O: SurfaceOracle>(
             break;
         }
         examined += 1;
-        if node.depth >= limits.max_depth || examined > limits.max_nodes {
+        if node.stalled || node.depth >= limits.max_depth || examined > limits.max_nodes {
             unproved = true;
             leaves.push(node);
             continue;
@@ -266,10 +284,18 @@ pub(crate) fn surface_solid_distance<O: SurfaceOracle>(
             ([um, node.u[1]], [vm, node.v[1]]),
         ] {
             let sub = bez.restrict(u[0], u[1], v[0], v[1]);
-            let (mid, pr) = search.sample(node.patch, 0.5 * (u[0] + u[1]), 0.5 * (v[0] + v[1]), node.probe.as_ref(), stats)?;
+            let (s, t) = (0.5 * (u[0] + u[1]), 0.5 * (v[0] + v[1]));
+            if !O::BOUND_USES_PROBE && oracle.lower_bound(&sub, &bez.eval(s, t), None) >= search.best.distance - margin {
+                continue;
+            }
+            let (mid, pr) = search.sample(node.patch, s, t, node.probe.as_ref(), stats)?;
             let lb = oracle.lower_bound(&sub, &mid, pr.as_ref());
+            let depth = node.depth + 1;
+            let stalled = limits
+                .stall
+                .is_some_and(|from| depth >= from && oracle.point_lower_bound(&mid, pr.as_ref()) < search.best.distance - margin);
             if lb < search.best.distance - margin {
-                heap.push(Node { lb, patch: node.patch, u, v, depth: node.depth + 1, probe: pr });
+                heap.push(Node { lb, patch: node.patch, u, v, depth, probe: pr, stalled });
             }
         }
     }
@@ -342,6 +368,6 @@ pub fn distance_surface_ellipsoid(
         return Err(QueryError::Unsupported { op: "distance".into(), a: "surface without patches".into(), b: "ellipsoid".into() });
     }
     let oracle = EllipsoidOracle { e: ellipsoid };
-    let best = surface_solid_distance(surface, &oracle, opts, stats, PatchSearchLimits { max_depth: 48, max_nodes: 1 << 16 })?;
+    let best = surface_solid_distance(surface, &oracle, opts, stats, PatchSearchLimits { max_depth: 48, max_nodes: 1 << 16, stall: None })?;
     Ok(surface_result(surface, &best, opts))
 }

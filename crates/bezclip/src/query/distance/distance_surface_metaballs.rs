@@ -17,7 +17,11 @@
 //!    it from the coefficient ratios of A_i / W² (A_i = Σ_c (X_c - c_{i,c} W)²;
 //!    a convex combination), gives F <= Σ q_i⁺ f(((D_i - δ)⁺ / R_i)²) within
 //!    δ of the sub-patch, and the largest δ keeping that below T bounds the
-//!    distance. A gap within the tolerance is a contact (0, `intersects`).
+//!    distance. From depth 4 on, a sub-patch whose center's own bound (the
+//!    limit of subdivision there) is below the best distance is a leaf, as
+//!    is one of side 2^-8 or beyond 1024 sub-patches; leaves are finished
+//!    by the Newton polish from the closest of them. A sub-patch is probed
+//!    only when its bound keeps it. A gap within the tolerance is a contact (0, `intersects`).
 //!
 //! **What is exact.** As for curves: the distance is attained, and proven
 //! to within the tolerance where one ball governs the closest region; where
@@ -42,6 +46,15 @@ use crate::surface::{RationalBezierSurface, Surface};
 fn ratio_lower_bound2(a: &Bernstein2, b: &Bernstein2) -> f64 {
     a.coeffs().iter().zip(b.coeffs()).fold(f64::INFINITY, |m, (x, y)| m.min(x / y))
 }
+
+/// From this depth on, a sub-patch whose center cannot be proven by any
+/// subdivision is a leaf (several balls shape the closest region).
+const STALL_DEPTH: u32 = 4;
+
+/// Sub-patches of side 2^-8 of a patch are leaves (the bound is first order
+/// where it is not tight: proving a 2D region to the tolerance costs about
+/// size/tol sub-patches); the Newton polish finishes from the closest.
+const MAX_DEPTH: u32 = 8;
 
 struct SurfaceMetaballOracle<'a> {
     inner: MetaballOracle<'a>,
@@ -71,6 +84,12 @@ impl SurfaceOracle for SurfaceMetaballOracle<'_> {
             })
             .collect();
         field_gap_bound(&near, self.mb.threshold)
+    }
+
+    const BOUND_USES_PROBE: bool = false;
+
+    fn point_lower_bound(&self, x: &Vec3, probe: Option<&Probe>) -> f64 {
+        self.inner.point_lower_bound(x, probe)
     }
 }
 
@@ -109,7 +128,13 @@ pub fn distance_surface_metaballs(
         }
     }
     let oracle = SurfaceMetaballOracle { inner: MetaballOracle::new(metaballs, 3, opts.tolerance), mb: metaballs };
-    let best = surface_solid_distance(surface, &oracle, opts, stats, PatchSearchLimits { max_depth: 24, max_nodes: 1 << 12 })?;
+    let best = surface_solid_distance(
+        surface,
+        &oracle,
+        opts,
+        stats,
+        PatchSearchLimits { max_depth: MAX_DEPTH, max_nodes: 1 << 10, stall: Some(STALL_DEPTH) },
+    )?;
     if !best.distance.is_finite() {
         if t <= 0.0 {
             return Err(QueryError::Unsupported {
