@@ -29,7 +29,7 @@ use bezclip::query::touches::touches_surface_metaballs::touches_surface_metaball
 use bezclip::query::touches::touches_surface_sphere::touches_surface_sphere;
 use bezclip::query::{QueryOptions, QueryStats, SurfaceIntersectResult};
 use bezclip::shape::{Ball, Ellipsoid, Metaballs, Plane, Sphere};
-use bezclip::surface::{RationalBezierSurface, Surface};
+use bezclip::surface::{RationalBezierSurface, Surface, SurfacePatch};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -56,11 +56,35 @@ fn choose(n: usize, k: usize) -> f64 {
     (0..k).fold(1.0, |acc, i| acc * (n - i) as f64 / (i + 1) as f64)
 }
 
+/// A surface the reference can evaluate at surface parameters.
+trait Eval {
+    fn eval(&self, u: f64, v: f64) -> V3;
+}
+
 /// A rational patch evaluated by direct Bernstein sums.
 #[derive(Clone, Debug)]
 struct RefPatch {
     pts: Vec<Vec<V3>>,
     w: Vec<Vec<f64>>,
+}
+
+impl Eval for RefPatch {
+    fn eval(&self, u: f64, v: f64) -> V3 {
+        RefPatch::eval(self, u, v)
+    }
+}
+
+/// Two patches side by side in u: the first on u ∈ \[0, 1/2\], the second
+/// on \[1/2, 1\] (they share the row u = 1/2).
+struct RefPair(RefPatch, RefPatch);
+impl Eval for RefPair {
+    fn eval(&self, u: f64, v: f64) -> V3 {
+        if u <= 0.5 {
+            self.0.eval(2.0 * u, v)
+        } else {
+            self.1.eval(2.0 * u - 1.0, v)
+        }
+    }
 }
 
 impl RefPatch {
@@ -218,14 +242,14 @@ impl Implicit for RefBlobs<'_> {
 }
 
 /// φ(S(u, v)) and its (u, v) gradient by central differences.
-fn g_uv(p: &RefPatch, f: &dyn Implicit, u: f64, v: f64) -> (f64, [f64; 2]) {
+fn g_uv(p: &dyn Eval, f: &dyn Implicit, u: f64, v: f64) -> (f64, [f64; 2]) {
     let h = 1e-7;
     let val = |u: f64, v: f64| f.value(&p.eval(u.clamp(0.0, 1.0), v.clamp(0.0, 1.0)));
     (val(u, v), [(val(u + h, v) - val(u - h, v)) / (2.0 * h), (val(u, v + h) - val(u, v - h)) / (2.0 * h)])
 }
 
 /// Newton onto the zero set of φ(S(u, v)) from uv (least-norm steps).
-fn project(p: &RefPatch, f: &dyn Implicit, mut uv: [f64; 2]) -> [f64; 2] {
+fn project(p: &dyn Eval, f: &dyn Implicit, mut uv: [f64; 2]) -> [f64; 2] {
     for _ in 0..50 {
         let (g, d) = g_uv(p, f, uv[0], uv[1]);
         let dd = d[0] * d[0] + d[1] * d[1];
@@ -244,7 +268,7 @@ fn project(p: &RefPatch, f: &dyn Implicit, mut uv: [f64; 2]) -> [f64; 2] {
 /// The distance from m to the zero set near uv0 (a point of it): golden
 /// section over the zero set parametrized by the projections of
 /// uv0 + s·t (t the zero set's (u, v) tangent), |s| <= reach.
-fn distance_to_zero_set(p: &RefPatch, f: &dyn Implicit, uv0: [f64; 2], m: &V3, reach: f64) -> f64 {
+fn distance_to_zero_set(p: &dyn Eval, f: &dyn Implicit, uv0: [f64; 2], m: &V3, reach: f64) -> f64 {
     let (_, d) = g_uv(p, f, uv0[0], uv0[1]);
     let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
     let t = [-d[1] / l, d[0] / l];
@@ -283,7 +307,7 @@ fn point_segment(p: &V3, a: &V3, b: &V3) -> f64 {
 
 /// Vertices, chords and coverage of the curves against the reference
 /// (module doc); returns the largest chord error seen.
-fn check_curves(p: &RefPatch, f: &dyn Implicit, res: &SurfaceIntersectResult, tol: f64, lines: usize, what: &str) -> f64 {
+fn check_curves(p: &dyn Eval, f: &dyn Implicit, res: &SurfaceIntersectResult, tol: f64, lines: usize, what: &str) -> f64 {
     let mut worst = 0.0f64;
     for c in &res.curves {
         assert_eq!(c.uv.len(), c.xyz.len(), "{what}");
@@ -405,6 +429,68 @@ fn planes_cut_the_octant_in_circles_of_known_radius() {
         let f = RefPlane { n, o: plane.origin };
         check_curves(&p, &f, &res, tol, 16, "octant-plane");
     }
+}
+
+#[test]
+fn a_flat_patch_in_the_plane_meets_it_everywhere() {
+    let pts = vec![vec![[0.0, 0.0, 0.5], [0.0, 1.0, 0.5]], vec![[1.0, 0.0, 0.5], [1.0, 1.0, 0.5]]];
+    let w = vec![vec![1.0, 2.0], vec![0.5, 1.0]];
+    let p = RefPatch { pts, w };
+    let on = Plane { origin: [0.0, 0.0, 0.5], normal: [0.0, 0.0, 2.0] };
+    let res = intersection_surface_plane(&p.kernel(), &on, &opts(1e-9), &mut QueryStats::default()).unwrap();
+    assert!(res.intersects && res.curves.is_empty());
+    let off = Plane { origin: [0.0, 0.0, 0.5 + 1e-6], normal: [0.0, 0.0, 1.0] };
+    let res = intersection_surface_plane(&p.kernel(), &off, &opts(1e-9), &mut QueryStats::default()).unwrap();
+    assert!(!res.intersects && res.curves.is_empty() && res.points.is_empty());
+    // Across the patch: the line x = 0.3.
+    let across = Plane { origin: [0.3, 0.0, 0.0], normal: [1.0, 0.0, 0.0] };
+    let res = intersection_surface_plane(&p.kernel(), &across, &opts(1e-9), &mut QueryStats::default()).unwrap();
+    assert_eq!(res.curves.len(), 1);
+    check_curves(&p, &RefPlane { n: [1.0, 0.0, 0.0], o: across.origin }, &res, 1e-9, 8, "flat patch");
+}
+
+#[test]
+fn curves_join_across_the_seam_of_two_patches() {
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let a = wavy(&mut rng, 0.3);
+    let mut b = wavy(&mut rng, 0.3);
+    // B continues A: its first row is A's last row, shifted by 2 in x.
+    for j in 0..4 {
+        b.pts[0][j] = a.pts[3][j];
+        b.w[0][j] = a.w[3][j];
+        for i in 1..4 {
+            b.pts[i][j][0] += 2.0;
+        }
+    }
+    let surface = Surface {
+        patches: vec![
+            SurfacePatch { bezier: RationalBezierSurface::new(&a.pts, Some(&a.w)), u_range: [0.0, 0.5], v_range: [0.0, 1.0] },
+            SurfacePatch { bezier: RationalBezierSurface::new(&b.pts, Some(&b.w)), u_range: [0.5, 1.0], v_range: [0.0, 1.0] },
+        ],
+    };
+    let pair = RefPair(a, b);
+    let tol = 1e-6;
+    // A plane across the seam, an ellipsoid and metaballs sitting on it.
+    let plane = Plane { origin: [0.0, 1.0, 0.0], normal: unit(&[0.2, 1.0, 0.1]) };
+    let res = intersection_surface_plane(&surface, &plane, &opts(tol), &mut QueryStats::default()).unwrap();
+    assert_eq!(res.curves.len(), 1, "one curve across the seam");
+    check_curves(&pair, &RefPlane { n: plane.normal, o: plane.origin }, &res, tol, 24, "seam plane");
+    let z = pair.eval(0.5, 0.5)[2];
+    let e = Ellipsoid { center: [2.0, 1.0, z], radii: [0.6, 0.4, 0.3], axes: rotation(&mut rng), dim: 3 };
+    let res = intersection_surface_ellipsoid(&surface, &e, &opts(tol), &mut QueryStats::default()).unwrap();
+    assert_eq!(res.curves.len(), 1, "one closed curve across the seam");
+    assert!(res.curves[0].closed);
+    check_curves(&pair, &RefEllipsoid(&e), &res, tol, 24, "seam ellipsoid");
+    assert!(touches_surface_ellipsoid(&surface, &e, &opts(tol)).maybe);
+    let mb = Metaballs {
+        balls: vec![Ball { center: [1.8, 1.0, z], radius: 0.8, strength: 1.0 }, Ball { center: [2.3, 1.1, z], radius: 0.7, strength: 1.0 }],
+        threshold: 0.5,
+    };
+    let res = intersection_surface_metaballs(&surface, &mb, &opts(tol), &mut QueryStats::default()).unwrap();
+    assert_eq!(res.curves.len(), 1, "one closed curve across the seam");
+    assert!(res.curves[0].closed);
+    check_curves(&pair, &RefBlobs(&mb), &res, tol, 24, "seam metaballs");
+    assert!(touches_surface_metaballs(&surface, &mb, &opts(tol)).maybe);
 }
 
 #[test]
