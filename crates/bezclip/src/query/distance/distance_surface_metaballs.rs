@@ -29,7 +29,7 @@
 //! caps, and the answer is the best of Newton polishes from the closest
 //! unproven sub-patches.
 
-use crate::bernstein::bivariate::Bernstein2;
+use crate::bernstein::bivariate::ratio_bounds;
 use crate::math::Vec3;
 use crate::query::distance::distance_curve_ellipsoid::{Probe, SolidOracle};
 use crate::query::distance::distance_curve_metaballs::{field_gap_bound, separate_spheres, MetaballOracle};
@@ -40,12 +40,6 @@ use crate::query::touches::touches_surface_sphere::sphere_test_numerator_surface
 use crate::query::{DistanceResult, QueryError, QueryOptions, QueryStats};
 use crate::shape::{Metaballs, Sphere};
 use crate::surface::{RationalBezierSurface, Surface};
-
-/// min_k a_k / b_k over the coefficients (b_k > 0, same degrees): a lower
-/// bound of A/B on the square (a convex combination of the ratios).
-fn ratio_lower_bound2(a: &Bernstein2, b: &Bernstein2) -> f64 {
-    a.coeffs().iter().zip(b.coeffs()).fold(f64::INFINITY, |m, (x, y)| m.min(x / y))
-}
 
 /// From this depth on, a sub-patch whose center cannot be proven by any
 /// subdivision is a leaf (several balls shape the closest region).
@@ -80,7 +74,7 @@ impl SurfaceOracle for SurfaceMetaballOracle<'_> {
             .filter(|b| b.strength > 0.0)
             .map(|b| {
                 let a = sphere_test_numerator_surface(sub, &Sphere { center: b.center, radius: 0.0 });
-                (ratio_lower_bound2(&a, &w2).max(0.0).sqrt(), b.radius, b.strength)
+                (ratio_bounds(&a, &w2).0.max(0.0).sqrt(), b.radius, b.strength)
             })
             .collect();
         field_gap_bound(&near, self.mb.threshold)

@@ -40,7 +40,7 @@
 //! A lone ball of strength q is the sphere of radius R·√(s*(T/q)): f(s) = T
 //! is a polynomial identity in s, so the curves are those of that sphere.
 
-use crate::bernstein::bivariate::Bernstein2;
+use crate::bernstein::bivariate::{ratio_bounds, Bernstein2};
 use crate::bernstein::compose::compose_homogeneous2;
 use crate::bernstein::Bernstein;
 use crate::curve::{Curve, RationalBezierCurve};
@@ -119,12 +119,8 @@ impl TracedField for MetaballField<'_> {
             let r2 = b.radius * b.radius;
             let ni = self.support[k].restrict(u0, u1, v0, v1);
             // s - 1 = N_i / (R² W²): bounded by the coefficient ratios.
-            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-            for (a, d) in ni.coeffs().iter().zip(w2.coeffs()) {
-                let r = a / (d * r2);
-                lo = lo.min(r);
-                hi = hi.max(r);
-            }
+            let (lo, hi) = ratio_bounds(&ni, &w2);
+            let (lo, hi) = (lo / r2, hi / r2);
             if lo > SUPPORT_MARGIN {
                 continue;
             }
