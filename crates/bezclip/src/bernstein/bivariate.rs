@@ -518,6 +518,20 @@ pub fn dot(x: &[Bernstein2], y: &[Bernstein2]) -> Bernstein2 {
     Bernstein2::new(m, n, c)
 }
 
+/// (min, max) of the coefficient ratios a_ij / b_ij of two polynomials of
+/// the same degrees with every b_ij > 0: bounds of a / b on the square
+/// (a / b is a convex combination of the ratios, with weights b_ij B_ij / b).
+///
+/// # Panics
+/// If the degrees differ.
+pub fn ratio_bounds(a: &Bernstein2, b: &Bernstein2) -> (f64, f64) {
+    assert!(a.degree_u() == b.degree_u() && a.degree_v() == b.degree_v(), "ratio_bounds needs equal degrees");
+    a.coeffs().iter().zip(b.coeffs()).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (x, y)| {
+        let r = x / y;
+        (lo.min(r), hi.max(r))
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -581,18 +595,4 @@ mod tests {
             assert!((e.eval(u, v) - p.eval(u, v)).abs() < 1e-12);
         }
     }
-}
-
-/// (min, max) of the coefficient ratios a_ij / b_ij of two polynomials of
-/// the same degrees with every b_ij > 0: bounds of a / b on the square
-/// (a / b is a convex combination of the ratios, with weights b_ij B_ij / b).
-///
-/// # Panics
-/// If the degrees differ.
-pub fn ratio_bounds(a: &Bernstein2, b: &Bernstein2) -> (f64, f64) {
-    assert!(a.degree_u() == b.degree_u() && a.degree_v() == b.degree_v(), "ratio_bounds needs equal degrees");
-    a.coeffs().iter().zip(b.coeffs()).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (x, y)| {
-        let r = x / y;
-        (lo.min(r), hi.max(r))
-    })
 }
