@@ -18,6 +18,8 @@ pub mod extrema;
 pub mod first_contact;
 pub mod intersection;
 pub mod linear;
+pub mod surface_roots;
+pub mod surface_tracing;
 pub mod touches;
 
 use crate::clip::{SolveError, SolveStats};
