@@ -506,7 +506,7 @@ fn surfaces_without_patches_never_reach_a_kernel() {
         "shapes": { "b": { "type": "bezier_surface", "points": grid }, "p": { "type": "point", "at": [0, 0, 1] } },
         "queries": []
     }));
-    d.shapes.insert("empty".into(), bezclip::shape::Shape::Surface(bezclip::surface::Surface { patches: Vec::new() }));
+    d.shapes.insert("empty".into(), bezclip::shape::Shape::Surface(bezclip::surface::Surface::new(Vec::new())));
     d.queries.push(QuerySpec { id: "x".into(), op: Op::Distance, a: "empty".into(), b: "p".into() });
     d.queries.push(QuerySpec { id: "y".into(), op: Op::Distance, a: "b".into(), b: "p".into() });
     let out = run(&d);

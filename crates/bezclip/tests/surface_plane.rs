@@ -453,13 +453,11 @@ fn a_surface_of_several_patches_answers_as_the_whole() {
     for _ in 0..10 {
         let p = random_patch(&mut rng, 2, 3);
         let whole = RationalBezierSurface::new(&p.pts, Some(&p.w));
-        let split = Surface {
-            patches: vec![
-                SurfacePatch { bezier: whole.restrict(0.0, 0.4, 0.0, 1.0), u_range: [0.0, 0.4], v_range: [0.0, 1.0] },
-                SurfacePatch { bezier: whole.restrict(0.4, 1.0, 0.0, 0.7), u_range: [0.4, 1.0], v_range: [0.0, 0.7] },
-                SurfacePatch { bezier: whole.restrict(0.4, 1.0, 0.7, 1.0), u_range: [0.4, 1.0], v_range: [0.7, 1.0] },
-            ],
-        };
+        let split = Surface::new(vec![
+            SurfacePatch { bezier: whole.restrict(0.0, 0.4, 0.0, 1.0), u_range: [0.0, 0.4], v_range: [0.0, 1.0] },
+            SurfacePatch { bezier: whole.restrict(0.4, 1.0, 0.0, 0.7), u_range: [0.4, 1.0], v_range: [0.0, 0.7] },
+            SurfacePatch { bezier: whole.restrict(0.4, 1.0, 0.7, 1.0), u_range: [0.4, 1.0], v_range: [0.7, 1.0] },
+        ]);
         let normal: V3 = [rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0)];
         let origin: V3 = [rng.gen_range(-1.5..1.5), rng.gen_range(-1.5..1.5), rng.gen_range(-1.5..1.5)];
         let pl = Plane { origin, normal };
@@ -513,12 +511,10 @@ fn disjoint_patches_on_either_side_do_not_meet() {
         let pts = vec![vec![[x, 0.0, z0], [x, 1.0, z0]], vec![[x + 1.0, 0.0, z1], [x + 1.0, 1.0, z1]]];
         RationalBezierSurface::new(&pts, None)
     };
-    let s = Surface {
-        patches: vec![
-            SurfacePatch { bezier: quad(0.5, 0.8, 0.0), u_range: [0.0, 1.0], v_range: [0.0, 1.0] },
-            SurfacePatch { bezier: quad(-0.3, -1.0, 3.0), u_range: [1.0, 2.0], v_range: [0.0, 1.0] },
-        ],
-    };
+    let s = Surface::new(vec![
+        SurfacePatch { bezier: quad(0.5, 0.8, 0.0), u_range: [0.0, 1.0], v_range: [0.0, 1.0] },
+        SurfacePatch { bezier: quad(-0.3, -1.0, 3.0), u_range: [1.0, 2.0], v_range: [0.0, 1.0] },
+    ]);
     let pl = Plane { origin: [0.0; 3], normal: [0.0, 0.0, 1.0] };
     let opts = QueryOptions::with_tolerance(1e-9);
     let mut stats = QueryStats::default();

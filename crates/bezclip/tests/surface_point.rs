@@ -727,12 +727,10 @@ fn split_surface_reports_surface_parameters() {
     for case in 0..40 {
         let p = random_patch(&mut rng, 3, 3, case % 2 == 0);
         let whole = RationalBezierSurface::new(&p.pts, Some(&p.w));
-        let halves = Surface {
-            patches: vec![
-                SurfacePatch { bezier: whole.restrict(0.0, 0.5, 0.0, 1.0), u_range: [2.0, 3.0], v_range: [0.0, 1.0] },
-                SurfacePatch { bezier: whole.restrict(0.5, 1.0, 0.0, 1.0), u_range: [3.0, 4.0], v_range: [0.0, 1.0] },
-            ],
-        };
+        let halves = Surface::new(vec![
+            SurfacePatch { bezier: whole.restrict(0.0, 0.5, 0.0, 1.0), u_range: [2.0, 3.0], v_range: [0.0, 1.0] },
+            SurfacePatch { bezier: whole.restrict(0.5, 1.0, 0.0, 1.0), u_range: [3.0, 4.0], v_range: [0.0, 1.0] },
+        ]);
         let q = random_query(&mut rng, &p, case);
         let tol = 1e-9 * p.size();
         let (d1, param1, _, _) = kernel_distance(&Surface::from_bezier(whole), &q, tol);

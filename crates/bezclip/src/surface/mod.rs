@@ -12,6 +12,7 @@
 //! every surface query builds its functions with the toolkit. A polynomial
 //! patch (equal weights) keeps W as the (0, 0)-degree constant.
 
+pub mod bvh;
 pub mod nurbs;
 
 use crate::bernstein::bivariate::Bernstein2;
@@ -183,17 +184,47 @@ impl SurfacePatch {
     }
 }
 
-/// A surface made of rational Bézier patches.
-#[derive(Clone, Debug, PartialEq)]
+/// A surface made of rational Bézier patches, with a bounding volume
+/// hierarchy over them built on first use ([`Surface::bvh`]).
+#[derive(Clone, Debug)]
 pub struct Surface {
-    /// The patches.
+    /// The patches (build with [`Surface::new`]; changing them after a
+    /// query has built the hierarchy leaves it stale).
     pub patches: Vec<SurfacePatch>,
+    bvh: std::sync::OnceLock<bvh::Bvh>,
+}
+
+impl PartialEq for Surface {
+    fn eq(&self, other: &Self) -> bool {
+        self.patches == other.patches
+    }
 }
 
 impl Surface {
+    /// A surface of these patches.
+    pub fn new(patches: Vec<SurfacePatch>) -> Self {
+        Self { patches, bvh: std::sync::OnceLock::new() }
+    }
+
     /// A single Bézier patch on \[0, 1\]².
     pub fn from_bezier(bezier: RationalBezierSurface) -> Self {
-        Self { patches: vec![SurfacePatch { bezier, u_range: [0.0, 1.0], v_range: [0.0, 1.0] }] }
+        Self::new(vec![SurfacePatch { bezier, u_range: [0.0, 1.0], v_range: [0.0, 1.0] }])
+    }
+
+    /// The hierarchy over the patches' control boxes (built once, on first
+    /// use).
+    pub fn bvh(&self) -> &bvh::Bvh {
+        self.bvh.get_or_init(|| {
+            bvh::Bvh::build(
+                self.patches
+                    .iter()
+                    .map(|p| {
+                        let (lo, hi) = p.bezier.control_box();
+                        bvh::Aabb { lo, hi }
+                    })
+                    .collect(),
+            )
+        })
     }
 
     /// All control points of all patches.

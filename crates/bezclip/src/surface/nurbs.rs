@@ -189,7 +189,7 @@ pub fn nurbs_surface_to_patches(
             patches[a * spans_v.len() + b] = Some(make_patch(p, q, dim, &c, u_range, v_range));
         }
     }
-    Surface { patches: patches.into_iter().flatten().collect() }
+    Surface::new(patches.into_iter().flatten().collect())
 }
 
 /// The non-empty domain span \[knots\[k\], knots\[k + 1\]\] holding t: the last

@@ -10,9 +10,11 @@
 //! hold the minimum and is skipped.
 //!
 //! # Branch and bound
-//! Patches are taken in order of the distance from Q to their control box
-//! and skipped when that exceeds the best distance so far (plus the
-//! tolerance). Inside a patch the clipping solver asks, for every cell,
+//! Patches are taken best first from the surface's bounding volume
+//! hierarchy ([`crate::surface::bvh`]), in order of the distance from Q to
+//! their control box, and skipped (with whole subtrees) when that exceeds
+//! the best distance so far (plus the tolerance): a point near a model of
+//! thousands of patches visits O(log n) nodes and a few patches. Inside a patch the clipping solver asks, for every cell,
 //! whether it can hold a point closer than the best so far: with
 //! D = |Y|² / W² (Y = X - Q·W), the cell is dropped when every coefficient
 //! of |Y|² - r²·W² (equation 11 of the paper, the sphere of radius
@@ -142,65 +144,59 @@ pub fn closest_points_surface_point(
         return Err(no_patches("distance"));
     }
     let tol = opts.tolerance;
-    let mut order: Vec<(f64, usize)> = surface
-        .patches
-        .iter()
-        .enumerate()
-        .map(|(k, p)| {
-            let (lo, hi) = p.bezier.control_box();
-            (math::box_distance(&lo, &hi, q), k)
-        })
-        .collect();
-    order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     let mut best = f64::INFINITY;
     let mut found: Vec<(f64, Place)> = Vec::new();
     let mut uniform_at: Option<f64> = None;
-    for (bound, k) in order {
-        if bound > best + tol {
-            continue;
-        }
-        let patch = &surface.patches[k];
-        let bez = &patch.bezier;
-        // Corners and center seed the best so far; the edges come after the
-        // interior, each only if its control box is near enough.
-        for (s, t) in [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0), (0.5, 0.5)] {
-            best = best.min(math::dist(&bez.eval(s, t), q));
-        }
-        let sys = PatchSystem::new(bez, q, tol);
-        let bounds = Bounds::new(bez, &sys, q);
-        let zeros = sys.solve(true, stats, |cell| {
-            let (u, v) = cell.center();
-            let center = math::dist(&bez.eval(u, v), q);
-            best = best.min(center);
-            bounds.verdict(cell, center, best + tol, tol)
-        })?;
-        for z in &zeros.zeros {
-            let place = place_on_patch(patch, z.u, z.v);
-            let d = math::dist(&place.point, q);
-            best = best.min(d);
-            found.push((d, place));
-        }
-        // With f ≡ 0 or g ≡ 0, D depends on one parameter (or none) and the
-        // edges hold the minimum; they are solved whatever their bound.
-        let vanishing = zeros.vanishing != Vanishing::Neither;
-        for (curve, map) in patch_edges(bez) {
-            let (lo, hi) = curve.pieces[0].bezier.control_box();
-            if !vanishing && math::box_distance(&lo, &hi, q) > best + tol {
-                continue;
+    surface.bvh().best_first(
+        |b| b.distance_to_point(q),
+        |k, bound| -> Result<f64, QueryError> {
+            if bound > best + tol {
+                return Ok(best + tol);
             }
-            let c = closest_on_curve(&curve, q, opts, stats)?;
-            let (s, t) = map(c.place.param[0]);
-            let place = place_on_patch(patch, s, t);
-            let d = math::dist(&place.point, q);
-            best = best.min(d);
-            found.push((d, place));
-        }
-        if zeros.vanishing == Vanishing::Both {
-            // D is constant on the patch: its corner (on the first edge) is exact.
-            let d = math::dist(&bez.eval(0.0, 0.0), q);
-            uniform_at = Some(uniform_at.map_or(d, |u: f64| u.min(d)));
-        }
-    }
+            let patch = &surface.patches[k];
+            let bez = &patch.bezier;
+            // Corners and center seed the best so far; the edges come after the
+            // interior, each only if its control box is near enough.
+            for (s, t) in [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0), (0.5, 0.5)] {
+                best = best.min(math::dist(&bez.eval(s, t), q));
+            }
+            let sys = PatchSystem::new(bez, q, tol);
+            let bounds = Bounds::new(bez, &sys, q);
+            let zeros = sys.solve(true, stats, |cell| {
+                let (u, v) = cell.center();
+                let center = math::dist(&bez.eval(u, v), q);
+                best = best.min(center);
+                bounds.verdict(cell, center, best + tol, tol)
+            })?;
+            for z in &zeros.zeros {
+                let place = place_on_patch(patch, z.u, z.v);
+                let d = math::dist(&place.point, q);
+                best = best.min(d);
+                found.push((d, place));
+            }
+            // With f ≡ 0 or g ≡ 0, D depends on one parameter (or none) and the
+            // edges hold the minimum; they are solved whatever their bound.
+            let vanishing = zeros.vanishing != Vanishing::Neither;
+            for (curve, map) in patch_edges(bez) {
+                let (lo, hi) = curve.pieces[0].bezier.control_box();
+                if !vanishing && math::box_distance(&lo, &hi, q) > best + tol {
+                    continue;
+                }
+                let c = closest_on_curve(&curve, q, opts, stats)?;
+                let (s, t) = map(c.place.param[0]);
+                let place = place_on_patch(patch, s, t);
+                let d = math::dist(&place.point, q);
+                best = best.min(d);
+                found.push((d, place));
+            }
+            if zeros.vanishing == Vanishing::Both {
+                // D is constant on the patch: its corner (on the first edge) is exact.
+                let d = math::dist(&bez.eval(0.0, 0.0), q);
+                uniform_at = Some(uniform_at.map_or(d, |u: f64| u.min(d)));
+            }
+            Ok(best + tol)
+        },
+    )?;
     let distance = found.iter().map(|c| c.0).fold(f64::INFINITY, f64::min);
     let mut ties: Vec<Place> = found.into_iter().filter(|c| c.0 <= distance + tol).map(|c| c.1).collect();
     ties.sort_by(|a, b| a.param[0].total_cmp(&b.param[0]).then(a.param[1].total_cmp(&b.param[1])));

@@ -15,7 +15,9 @@
 //! patch stays outside the ball. A patch wholly inside the ball has
 //! negative coefficients, so it is never rejected.
 //!
-//! `touches` tests each patch of the surface: first the box of its control
+//! `touches` walks the surface's bounding volume hierarchy
+//! ([`crate::surface::bvh`]), skipping subtrees whose box is farther than
+//! R + tol from the center, and tests each patch left: first the box of its control
 //! points against the ball (false when the box is farther than R + tol from
 //! the center, so the test is at least as sharp as a bounding-box test),
 //! then the coefficients of N_e for the ball grown by the tolerance against
@@ -129,6 +131,12 @@ pub fn patch_may_touch_sphere(patch: &RationalBezierSurface, sphere: &Sphere, to
 /// `touches`: false proves that no point of the surface is within the
 /// tolerance of the ball (solid: a surface inside the ball touches it).
 pub fn touches_surface_sphere(surface: &Surface, sphere: &Sphere, opts: &QueryOptions) -> TouchesResult {
-    let maybe = surface.patches.iter().any(|p| patch_may_touch_sphere(&p.bezier, sphere, opts.tolerance));
+    let tol = opts.tolerance;
+    // Subtrees whose box is farther than R + tol from the center are skipped
+    // whole (the box test of each patch, applied to groups of patches).
+    let reach = sphere.radius + tol;
+    let maybe = surface
+        .bvh()
+        .search(|b| b.distance_to_point(&sphere.center) <= reach, |k| patch_may_touch_sphere(&surface.patches[k].bezier, sphere, tol));
     TouchesResult { maybe }
 }
