@@ -143,6 +143,24 @@ fn route(op: Op, a: &Shape, b: &Shape, opts: &QueryOptions, stats: &mut QuerySta
         (Op::Distance, S::Curve(c), S::Metaballs(m)) => {
             go!(Distance, distance_curve_metaballs::distance_curve_metaballs(c, m, opts, stats))
         }
+        (Op::Intersect, S::Curve(c), S::Surface(f)) => {
+            go!(Intersect, intersection_curve_surface::intersection_curve_surface(c, f, opts, stats))
+        }
+        (Op::Intersect, S::Surface(f), S::Curve(c)) => {
+            go!(SurfaceIntersect, intersection_curve_surface::intersection_surface_curve(f, c, opts, stats))
+        }
+        (Op::Distance, S::Curve(c), S::Surface(f)) => go!(Distance, distance_curve_surface::distance_curve_surface(c, f, opts, stats)),
+        (Op::Distance, S::Surface(f), S::Curve(c)) => go!(Distance, distance_curve_surface::distance_surface_curve(f, c, opts, stats)),
+        (Op::Distance, S::Surface(f), S::Surface(g)) => {
+            go!(Distance, distance_surface_surface::distance_surface_surface(f, g, opts, stats))
+        }
+        (Op::Touches, S::Surface(f), S::Surface(g)) => quick!(touches_surface_surface::touches_surface_surface(f, g, opts)),
+        (Op::Intersect, S::Surface(f), S::TriangleMesh(m)) => {
+            go!(SurfaceIntersect, intersection_surface_mesh::intersection_surface_mesh(f, m, opts, stats))
+        }
+        (Op::Distance, S::Surface(f), S::TriangleMesh(m)) => go!(Distance, distance_surface_mesh::distance_surface_mesh(f, m, opts, stats)),
+        (Op::Distance, S::TriangleMesh(m), S::Surface(f)) => go!(Distance, distance_surface_mesh::distance_mesh_surface(m, f, opts, stats)),
+        (Op::Touches, S::Surface(f), S::TriangleMesh(m)) => quick!(touches_surface_mesh::touches_surface_mesh(f, m, opts)),
         _ => {}
     }
     Err(QueryError::Unsupported { op: op.as_str().into(), a: a.type_name().into(), b: b.type_name().into() })

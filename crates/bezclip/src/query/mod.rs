@@ -16,6 +16,7 @@ pub mod distance;
 pub mod extrema;
 pub mod intersection;
 pub mod linear;
+pub mod param_pairs;
 pub mod touches;
 
 use crate::clip::{SolveError, SolveStats};

@@ -5,4 +5,6 @@ pub mod intersection_curve_line;
 pub mod intersection_curve_metaballs;
 pub mod intersection_curve_plane;
 pub mod intersection_curve_sphere;
+pub mod intersection_curve_surface;
+pub mod intersection_surface_mesh;
 pub mod intersection_surface_sphere;
