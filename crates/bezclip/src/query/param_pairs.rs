@@ -268,8 +268,18 @@ fn solve_small(k: usize, mut m: [[f64; 4]; 4], mut r: [f64; 4]) -> Option<[f64; 
 /// parameter squares (see the module doc); the best point met and its
 /// squared distance.
 pub fn polish_pair(a: &Piece, b: &Piece, pa: [f64; 2], pb: [f64; 2]) -> ([f64; 2], [f64; 2], f64) {
+    polish_pair_in(a, b, pa, pb, &Range::UNIT, &Range::UNIT)
+}
+
+/// [`polish_pair`] kept inside the parameter boxes ra and rb.
+pub fn polish_pair_in(a: &Piece, b: &Piece, pa: [f64; 2], pb: [f64; 2], ra: &Range, rb: &Range) -> ([f64; 2], [f64; 2], f64) {
     let (na, nb) = (a.params(), b.params());
     let k = na + nb;
+    let (mut lo, mut hi) = ([0.0; 4], [1.0; 4]);
+    lo[..na].copy_from_slice(&ra.lo[..na]);
+    hi[..na].copy_from_slice(&ra.hi[..na]);
+    lo[na..k].copy_from_slice(&rb.lo[..nb]);
+    hi[na..k].copy_from_slice(&rb.hi[..nb]);
     let unpack = |x: &[f64; 4]| -> ([f64; 2], [f64; 2]) {
         let mut xa = [0.5; 2];
         let mut xb = [0.5; 2];
@@ -303,7 +313,7 @@ pub fn polish_pair(a: &Piece, b: &Piece, pa: [f64; 2], pb: [f64; 2]) -> ([f64; 2
         };
         let g: Vec<f64> = (0..k).map(|i| math::dot(&cols[i], &r)).collect();
         let free: smallvec::SmallVec<[usize; 4]> =
-            (0..k).filter(|&i| !((x[i] <= 0.0 && g[i] > 0.0) || (x[i] >= 1.0 && g[i] < 0.0))).collect();
+            (0..k).filter(|&i| !((x[i] <= lo[i] && g[i] > 0.0) || (x[i] >= hi[i] && g[i] < 0.0))).collect();
         if free.is_empty() {
             break;
         }
@@ -330,7 +340,7 @@ pub fn polish_pair(a: &Piece, b: &Piece, pa: [f64; 2], pb: [f64; 2]) -> ([f64; 2
         for _ in 0..12 {
             let mut y = x;
             for (p, &i) in free.iter().enumerate() {
-                y[i] = (x[i] + scale * step[p]).clamp(0.0, 1.0);
+                y[i] = (x[i] + scale * step[p]).clamp(lo[i], hi[i]);
             }
             let ry = residual(&y);
             let e2 = math::dot(&ry, &ry);

@@ -21,23 +21,26 @@
 //!   squares); when that converges inside the box (gap <= tol) the box is
 //!   done, else it is split. (For polynomial pieces the differences bound
 //!   the derivatives; for rational ones they are the usual estimate.)
-//! - **a touching**: a box smaller than sqrt(tol·size) that is not proven
-//!   simple has its local minimum of |P - S|² polished from the center;
-//!   within the tolerance it is one touching (`tangent`), and the box is
-//!   done.
-//! - a box smaller than the tolerance is a root at its polished center.
+//! - **a touching**: a box smaller than sqrt(tol·size) (simple or not) has
+//!   its local minimum of |P - S|² inside the box polished from the
+//!   center; within the tolerance it is a root, and the box is done; a
+//!   simple box that small whose minimum is above the tolerance is dropped.
+//! - a box smaller than the tolerance is done: a root where its in-box
+//!   minimum is within the tolerance.
 //! - otherwise the larger of the two restricted nets is split in two,
 //!   a patch across its longer span; each split counts as a subdivision.
 //!
 //! Roots within a few tolerances of each other (in space, and in t) are
-//! one; it is `tangent` when the curve's tangent lies in the surface's
-//! tangent plane to 1e-3 (or a touching was found there). Points are sorted
+//! one, and so are tangent roots within 2·sqrt(tol·size) (the stretch
+//! along which a touching curve stays within the tolerance; the one with
+//! the smallest gap is kept); a root is `tangent` when the curve's tangent
+//! lies in the surface's tangent plane to 1e-3 (sine of the angle). Points are sorted
 //! by curve parameter and carry `param_b`, the surface's (u, v).
 
 use crate::clip::SolveError;
 use crate::curve::{Curve, RationalBezierCurve};
 use crate::math::{self, Vec3};
-use crate::query::param_pairs::{polish_pair, separation_along, Net, Piece, Range, MAX_PAIR_BOXES};
+use crate::query::param_pairs::{polish_pair_in, separation_along, Net, Piece, Range, MAX_PAIR_BOXES};
 use crate::query::{IntersectResult, Place, QueryError, QueryOptions, QueryStats, SurfaceIntersectResult};
 use crate::surface::{RationalBezierSurface, Surface};
 
@@ -52,6 +55,8 @@ pub struct CurvePatchRoot {
     pub point: Vec3,
     /// A touching rather than a crossing.
     pub tangent: bool,
+    /// |P(t) - S(u, v)| there (<= the tolerance).
+    pub gap: f64,
 }
 
 /// Sine of the angle below which a curve is taken as tangent to the surface.
@@ -146,17 +151,6 @@ pub fn curve_patch_roots(
     let mut roots: Vec<CurvePatchRoot> = Vec::new();
     let mut stack = vec![Cell { t: Range::UNIT, s: Range::UNIT }];
     let mut examined = 0usize;
-    let inside = |c: &Cell, t: f64, uv: [f64; 2], slack: f64| {
-        let wt = (c.t.hi[0] - c.t.lo[0]) * slack;
-        let wu = (c.s.hi[0] - c.s.lo[0]) * slack;
-        let wv = (c.s.hi[1] - c.s.lo[1]) * slack;
-        t >= c.t.lo[0] - wt
-            && t <= c.t.hi[0] + wt
-            && uv[0] >= c.s.lo[0] - wu
-            && uv[0] <= c.s.hi[0] + wu
-            && uv[1] >= c.s.lo[1] - wv
-            && uv[1] <= c.s.hi[1] + wv
-    };
     while let Some(cell) = stack.pop() {
         examined += 1;
         if examined > MAX_PAIR_BOXES {
@@ -186,24 +180,17 @@ pub fn curve_patch_roots(
             continue;
         }
         let (sc, ss) = (nc.size(), ns.size());
-        if sc.max(ss) <= tol {
-            let (t, uv, d2) = polish_pair(&pc, &ps, ct, cs);
-            let (t, uv) = if d2.sqrt() <= tol && inside(&cell, t[0], uv, 1.0) { (t, uv) } else { (ct, cs) };
-            let tangent = crossing_sine(curve, patch, t[0], uv) <= TANGENT_SINE;
-            roots.push(CurvePatchRoot { t: t[0], uv, point: curve.eval(t[0]), tangent });
-            continue;
-        }
-        if at_most_one(&nc, &ns, &normal, &su, &sv) {
-            let (t, uv, d2) = polish_pair(&pc, &ps, ct, cs);
-            if d2.sqrt() <= tol && inside(&cell, t[0], uv, 0.0) {
+        let small = sc.max(ss);
+        let unique = small > tol && at_most_one(&nc, &ns, &normal, &su, &sv);
+        if small <= tol || unique || small <= touch_size {
+            // The local minimum of the gap inside the box.
+            let (t, uv, d2) = polish_pair_in(&pc, &ps, ct, cs, &cell.t, &cell.s);
+            if d2.sqrt() <= tol {
                 let tangent = crossing_sine(curve, patch, t[0], uv) <= TANGENT_SINE;
-                roots.push(CurvePatchRoot { t: t[0], uv, point: curve.eval(t[0]), tangent });
+                roots.push(CurvePatchRoot { t: t[0], uv, point: curve.eval(t[0]), tangent, gap: d2.sqrt() });
                 continue;
             }
-        } else if sc.max(ss) <= touch_size {
-            let (t, uv, d2) = polish_pair(&pc, &ps, ct, cs);
-            if d2.sqrt() <= tol && inside(&cell, t[0], uv, 0.5) {
-                roots.push(CurvePatchRoot { t: t[0], uv, point: curve.eval(t[0]), tangent: true });
+            if small <= tol || (unique && small <= touch_size) {
                 continue;
             }
         }
@@ -223,8 +210,16 @@ pub fn curve_patch_roots(
     let ptol = curve.param_tolerance(tol);
     let mut merged: Vec<CurvePatchRoot> = Vec::with_capacity(roots.len());
     for r in roots {
-        if let Some(m) = merged.iter_mut().find(|m| math::dist(&m.point, &r.point) <= 8.0 * tol && (m.t - r.t).abs() <= 64.0 * ptol) {
-            m.tangent |= r.tangent;
+        let same = |m: &CurvePatchRoot| {
+            (math::dist(&m.point, &r.point) <= 8.0 * tol && (m.t - r.t).abs() <= 64.0 * ptol)
+                || (m.tangent && r.tangent && math::dist(&m.point, &r.point) <= 2.0 * touch_size)
+        };
+        if let Some(m) = merged.iter_mut().find(|m| same(m)) {
+            let tangent = m.tangent || r.tangent;
+            if r.gap < m.gap {
+                *m = r;
+            }
+            m.tangent = tangent;
             continue;
         }
         merged.push(r);
