@@ -1,0 +1,184 @@
+//! A triangle mesh against a surface (figure 6 of the paper: a hemisphere
+//! of triangles against a patch): `intersect` (segments joined into
+//! polylines), `distance` and `touches`, against closed forms (a plane
+//! patch cuts the mesh edges at points found here by linear
+//! interpolation; an exact rational sphere's gap to a triangle is the
+//! point-triangle distance of its center less the radius) and dense
+//! references. `touches` is checked on every case.
+
+#[path = "support/surf.rs"]
+mod surf;
+
+use bezclip::query::dispatch::{run, Answer, Op};
+use bezclip::query::{QueryOptions, QueryStats};
+use bezclip::shape::{Shape, TriangleMesh};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use surf::*;
+
+const TOL: f64 = 1e-9;
+
+fn mesh(c: &V3, r: f64) -> TriangleMesh {
+    // 12 meridians, 5 bands: 4 rings of quads and a pole fan, 108 triangles.
+    let (vertices, triangles) = hemisphere_mesh(c, r, 12, 5);
+    TriangleMesh { vertices, triangles }
+}
+
+fn ask(op: Op, s: &[RefPatch], m: &TriangleMesh, swap: bool) -> Answer {
+    let mut stats = QueryStats::default();
+    let (a, b) = (Shape::Surface(kernel_surface(s)), Shape::TriangleMesh(m.clone()));
+    let (a, b) = if swap { (b, a) } else { (a, b) };
+    run(op, &a, &b, &QueryOptions::with_tolerance(TOL), &mut stats).unwrap()
+}
+
+fn touches(s: &[RefPatch], m: &TriangleMesh) -> bool {
+    match ask(Op::Touches, s, m, false) {
+        Answer::Touches(t) => t.maybe,
+        other => panic!("{other:?}"),
+    }
+}
+
+/// The points where the mesh's edges cross z = h (each edge once).
+fn edge_crossings(m: &TriangleMesh, h: f64) -> Vec<V3> {
+    let mut edges: Vec<(usize, usize)> = Vec::new();
+    for t in &m.triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]));
+            if !edges.contains(&(a, b)) {
+                edges.push((a, b));
+            }
+        }
+    }
+    let mut out = Vec::new();
+    for (a, b) in edges {
+        let (p, q) = (m.vertices[a], m.vertices[b]);
+        if (p[2] - h) * (q[2] - h) < 0.0 {
+            let s = (h - p[2]) / (q[2] - p[2]);
+            out.push(add(&p, &scale(&sub(&q, &p), s)));
+        }
+    }
+    out
+}
+
+#[test]
+fn a_plane_patch_cuts_the_hemisphere_mesh_in_one_closed_polyline_through_the_edge_crossings() {
+    let m = mesh(&[0.0; 3], 1.0);
+    for h in [0.13, 0.5, 0.77] {
+        let plane = RefPatch::polynomial(vec![vec![[-2.0, -2.0, h], [-2.0, 2.0, h]], vec![[2.0, -2.0, h], [2.0, 2.0, h]]]);
+        let Answer::SurfaceIntersect(res) = ask(Op::Intersect, std::slice::from_ref(&plane), &m, false) else { panic!() };
+        assert!(res.intersects);
+        assert!(res.points.is_empty(), "h {h}: {:?}", res.points);
+        assert_eq!(res.curves.len(), 1, "h {h}: {} curves", res.curves.len());
+        let c = &res.curves[0];
+        assert!(c.closed, "h {h}");
+        let expect = edge_crossings(&m, h);
+        assert_eq!(c.xyz.len(), expect.len(), "h {h}");
+        for p in &expect {
+            assert!(c.xyz.iter().any(|q| dist(p, q) <= 4.0 * TOL), "h {h}: missing {p:?}");
+        }
+        for (uv, p) in c.uv.iter().zip(&c.xyz) {
+            assert!(dist(&plane.eval(uv[0], uv[1]), p) <= 4.0 * TOL);
+        }
+        // Consecutive vertices share a triangle (the polyline walks the cut).
+        for k in 0..c.xyz.len() {
+            let (p, q) = (c.xyz[k], c.xyz[(k + 1) % c.xyz.len()]);
+            assert!(dist(&p, &q) < 0.6, "h {h}: jump {p:?} -> {q:?}");
+        }
+        assert!(touches(std::slice::from_ref(&plane), &m));
+    }
+    // Above the pole: no cut, the gap is h - 1 (the pole vertex).
+    let plane = RefPatch::polynomial(vec![vec![[-2.0, -2.0, 1.3], [-2.0, 2.0, 1.3]], vec![[2.0, -2.0, 1.3], [2.0, 2.0, 1.3]]]);
+    let Answer::SurfaceIntersect(res) = ask(Op::Intersect, std::slice::from_ref(&plane), &m, false) else { panic!() };
+    assert!(!res.intersects && res.curves.is_empty());
+    for swap in [false, true] {
+        let Answer::Distance(d) = ask(Op::Distance, std::slice::from_ref(&plane), &m, swap) else { panic!() };
+        assert!((d.distance - 0.3).abs() <= 2.0 * TOL, "{}", d.distance);
+        let (pa, pb) = d.closest.unwrap();
+        let on_mesh = if swap { pa } else { pb };
+        assert!(dist(&on_mesh.point, &[0.0, 0.0, 1.0]) <= 4.0 * TOL);
+    }
+    assert!(!touches(std::slice::from_ref(&plane), &m));
+}
+
+#[test]
+fn an_exact_sphere_against_the_mesh_gap_is_the_point_triangle_distance_less_the_radius() {
+    let m = mesh(&[0.0; 3], 1.0);
+    let mut rng = ChaCha8Rng::seed_from_u64(31);
+    let (mut met, mut apart) = (0, 0);
+    for case in 0..12 {
+        let dir = unit(&[rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0), rng.gen_range(0.2..1.0)]);
+        let r = rng.gen_range(0.2..0.6);
+        let c = scale(&dir, 1.0 + r + rng.gen_range(-0.3..0.5));
+        let sphere = sphere_patches(&c, r);
+        let exact = m
+            .triangles
+            .iter()
+            .map(|t| point_triangle_distance(&c, &m.vertices[t[0]], &m.vertices[t[1]], &m.vertices[t[2]]))
+            .fold(f64::INFINITY, f64::min)
+            - r;
+        let Answer::Distance(d) = ask(Op::Distance, &sphere, &m, false) else { panic!() };
+        let t = touches(&sphere, &m);
+        let Answer::SurfaceIntersect(x) = ask(Op::Intersect, &sphere, &m, false) else { panic!() };
+        if exact > 1e-6 {
+            assert!((d.distance - exact).abs() <= 2.0 * TOL, "case {case}: {} vs {exact}", d.distance);
+            assert!(!x.intersects, "case {case}");
+            apart += 1;
+        } else if exact < -1e-6 {
+            met += 1;
+            assert!(d.intersects, "case {case}");
+            assert!(t, "case {case}: touches false where they meet");
+            // The cut: every vertex on the sphere and on a triangle.
+            assert!(x.intersects && !x.curves.is_empty(), "case {case}");
+            for cv in &x.curves {
+                for p in &cv.xyz {
+                    assert!((dist(p, &c) - r).abs() <= 4.0 * TOL, "case {case}");
+                    let on_mesh = m
+                        .triangles
+                        .iter()
+                        .map(|t| point_triangle_distance(p, &m.vertices[t[0]], &m.vertices[t[1]], &m.vertices[t[2]]))
+                        .fold(f64::INFINITY, f64::min);
+                    assert!(on_mesh <= 4.0 * TOL, "case {case}: {on_mesh}");
+                }
+            }
+        }
+    }
+    assert!(met >= 2 && apart >= 2, "{met} {apart}");
+}
+
+#[test]
+fn a_wavy_patch_against_the_mesh_matches_the_dense_reference() {
+    let m = mesh(&[0.0; 3], 1.0);
+    let mut rng = ChaCha8Rng::seed_from_u64(37);
+    for case in 0..6 {
+        let mut p = random_patch(&mut rng, 3, 3, 0.2, 5.0);
+        for row in p.pts.iter_mut() {
+            for q in row.iter_mut() {
+                q[0] = 2.0 * q[0] - 1.0;
+                q[1] = 2.0 * q[1] - 1.0;
+                q[2] += 1.1 + 0.2 * case as f64;
+            }
+        }
+        let Answer::Distance(d) = ask(Op::Distance, std::slice::from_ref(&p), &m, false) else { panic!() };
+        // Reference: each mesh vertex and a dense grid of triangle points
+        // against the patch, polished.
+        let mut dref = f64::INFINITY;
+        for t in &m.triangles {
+            let [a, b, c] = t.map(|i| m.vertices[i]);
+            let r = |x: &[f64]| {
+                let q = add(&scale(&a, 1.0 - x[0]), &scale(&add(&scale(&b, 1.0 - x[1]), &scale(&c, x[1])), x[0]));
+                sub(&q, &p.eval(x[2], x[3]))
+            };
+            dref = dref.min(dense_min(4, 4, 3, &r).1);
+        }
+        let got = if d.intersects { 0.0 } else { d.distance };
+        assert!(got <= dref + 2.0 * TOL, "case {case}: {got} vs {dref}");
+        let (pa, pb) = d.closest.unwrap();
+        assert!((dist(&p.eval(pa.param[0], pa.param[1]), &pb.point) - got).abs() <= 2.0 * TOL);
+        if got > dref - 1e-9 {
+            assert!((got - dref).abs() <= 1e-7, "case {case}: {got} vs {dref}");
+        }
+        if d.intersects {
+            assert!(touches(std::slice::from_ref(&p), &m), "case {case}");
+        }
+    }
+}
