@@ -122,15 +122,31 @@ impl Piece<'_> {
         }
     }
 
-    /// The partial derivatives at p (the second is zero for a curve).
-    pub fn jacobian(&self, p: [f64; 2]) -> [Vec3; 2] {
+    /// The point and its partial derivatives at p (the second is zero for
+    /// a curve); a patch in one pass over its nets (quotient rule on the
+    /// numerators' and weight's values and gradients).
+    pub fn eval_with_jacobian(&self, p: [f64; 2]) -> (Vec3, [Vec3; 2]) {
         match self {
-            Piece::Curve(c) => [c.derivative(p[0]), [0.0; 3]],
+            Piece::Curve(c) => (c.eval(p[0]), [c.derivative(p[0]), [0.0; 3]]),
             Piece::Patch(s) => {
-                let (a, b) = s.partials(p[0], p[1]);
-                [a, b]
+                let (w, wu, wv) = s.weight().eval_with_gradient(p[0], p[1]);
+                let mut x = [0.0; 3];
+                let mut su = [0.0; 3];
+                let mut sv = [0.0; 3];
+                for c in 0..3 {
+                    let (xc, xu, xv) = s.numerators()[c].eval_with_gradient(p[0], p[1]);
+                    x[c] = xc / w;
+                    su[c] = (xu * w - xc * wu) / (w * w);
+                    sv[c] = (xv * w - xc * wv) / (w * w);
+                }
+                (x, [su, sv])
             }
         }
+    }
+
+    /// The partial derivatives at p (the second is zero for a curve).
+    pub fn jacobian(&self, p: [f64; 2]) -> [Vec3; 2] {
+        self.eval_with_jacobian(p).1
     }
 
     /// The control net of the piece restricted to r.
@@ -142,11 +158,26 @@ impl Piece<'_> {
                 Net { points, spans: [span, 0.0], cols: 1 }
             }
             Piece::Patch(s) => {
-                let p = s.restrict(r.lo[0], r.hi[0], r.lo[1], r.hi[1]).control_points();
-                let (m, n) = (p.len() - 1, p[0].len() - 1);
-                let su = (0..=n).map(|j| math::dist(&p[0][j], &p[m][j])).fold(0.0, f64::max);
-                let sv = (0..=m).map(|i| math::dist(&p[i][0], &p[i][n])).fold(0.0, f64::max);
-                Net { points: p.into_iter().flatten().collect(), spans: [su, sv], cols: n + 1 }
+                let cut = |p: &crate::bernstein::bivariate::Bernstein2| {
+                    let mut p = p.clone();
+                    p.restrict_u_in_place(r.lo[0], r.hi[0]);
+                    p.restrict_v_in_place(r.lo[1], r.hi[1]);
+                    p
+                };
+                let x = s.numerators();
+                let x = [cut(&x[0]), cut(&x[1]), cut(&x[2])];
+                let w = if s.is_polynomial() { s.weight().clone() } else { cut(s.weight()) };
+                let (m, n) = (s.degree_u(), s.degree_v());
+                let cols = n + 1;
+                let points: Vec<Vec3> = (0..(m + 1) * cols)
+                    .map(|k| {
+                        let wk = if s.is_polynomial() { w.coeffs()[0] } else { w.coeffs()[k] };
+                        [x[0].coeffs()[k] / wk, x[1].coeffs()[k] / wk, x[2].coeffs()[k] / wk]
+                    })
+                    .collect();
+                let su = (0..cols).map(|j| math::dist(&points[j], &points[m * cols + j])).fold(0.0, f64::max);
+                let sv = (0..=m).map(|i| math::dist(&points[i * cols], &points[i * cols + n])).fold(0.0, f64::max);
+                Net { points, spans: [su, sv], cols }
             }
         }
     }
@@ -183,17 +214,16 @@ fn without(v: &Vec3, d: &Vec3) -> Vec3 {
     }
 }
 
-/// The directions worth trying at a center pair: the gap, and per piece
-/// the patch normal or the gap's part normal to the curve's tangent, all
-/// oriented from b towards a.
-pub fn trial_directions(a: &Piece, pa: [f64; 2], b: &Piece, pb: [f64; 2]) -> smallvec::SmallVec<[Vec3; 3]> {
-    let gap = math::sub(&a.eval(pa), &b.eval(pb));
+/// The directions worth trying at a center pair (points xa, xb with their
+/// Jacobians ja, jb): the gap, and per piece the patch normal or the gap's
+/// part normal to the curve's tangent, all oriented from b towards a.
+pub fn trial_directions(a: &Piece, xa: &Vec3, ja: &[Vec3; 2], b: &Piece, xb: &Vec3, jb: &[Vec3; 2]) -> smallvec::SmallVec<[Vec3; 3]> {
+    let gap = math::sub(xa, xb);
     let mut dirs = smallvec::smallvec![gap];
-    for (piece, p) in [(a, pa), (b, pb)] {
-        let [d0, d1] = piece.jacobian(p);
+    for (piece, [d0, d1]) in [(a, ja), (b, jb)] {
         let n = match piece {
-            Piece::Curve(_) => without(&gap, &d0),
-            Piece::Patch(_) => math::cross(&d0, &d1),
+            Piece::Curve(_) => without(&gap, d0),
+            Piece::Patch(_) => math::cross(d0, d1),
         };
         dirs.push(if math::dot(&n, &gap) < 0.0 { math::scale(&n, -1.0) } else { n });
     }
@@ -301,8 +331,8 @@ pub fn polish_pair_in(a: &Piece, b: &Piece, pa: [f64; 2], pb: [f64; 2], ra: &Ran
             break;
         }
         let (xa, xb) = unpack(&x);
-        let ja = a.jacobian(xa);
-        let jb = b.jacobian(xb);
+        let (_, ja) = a.eval_with_jacobian(xa);
+        let (_, jb) = b.eval_with_jacobian(xb);
         let cols: [Vec3; 4] = {
             let mut c = [[0.0; 3]; 4];
             c[..na].copy_from_slice(&ja[..na]);
@@ -346,10 +376,12 @@ pub fn polish_pair_in(a: &Piece, b: &Piece, pa: [f64; 2], pb: [f64; 2], ra: &Ran
             let e2 = math::dot(&ry, &ry);
             if e2 < d2 {
                 let change = (0..k).map(|i| (y[i] - x[i]).abs()).fold(0.0, f64::max);
+                // Stalled: the squared distance no longer drops by more than
+                // its roundoff.
+                moved = change > 1e-16 && d2 - e2 > 1e-15 * d2;
                 x = y;
                 r = ry;
                 d2 = e2;
-                moved = change > 1e-16;
                 break;
             }
             scale *= 0.5;
@@ -392,15 +424,16 @@ pub fn min_distance(
         let (pa, pb) = (&a[node.ia], &b[node.ib]);
         let (na, nb) = (pa.net(&node.ra), pb.net(&node.rb));
         let (ca, cb) = (node.ra.center(), node.rb.center());
+        let (xa, ja) = pa.eval_with_jacobian(ca);
+        let (xb, jb) = pb.eval_with_jacobian(cb);
         let mut lower = crate::surface::bvh::Aabb::of_points(&na.points).gap(&crate::surface::bvh::Aabb::of_points(&nb.points));
-        for d in trial_directions(pa, ca, pb, cb) {
+        for d in trial_directions(pa, &xa, &ja, pb, &xb, &jb) {
             lower = lower.max(separation_along(&d, &na.points, &nb.points));
         }
         let lower = (lower - margin).max(node.key);
         if best.prunes(lower, tol) {
             continue;
         }
-        let (xa, xb) = (pa.eval(ca), pb.eval(cb));
         let d2 = math::dot(&math::sub(&xa, &xb), &math::sub(&xa, &xb));
         if best.offer(d2, node.ia, ca, xa, node.ib, cb, xb) {
             let (qa, qb, e2) = polish_pair(pa, pb, ca, cb);

@@ -334,3 +334,27 @@ pub fn hemisphere_mesh(c: &V3, r: f64, lon: usize, bands: usize) -> (Vec<V3>, Ve
     }
     (v, t)
 }
+
+/// A wavy height field z = 0.15 sin(1.3 x) cos(0.9 y) + 0.05 sin(3.1 x + y)
+/// over [0, n] × [0, n] as n² bicubic patches (control points sampled on
+/// the field at thirds, shared along patch edges).
+pub fn height_field(n: usize) -> Vec<RefPatch> {
+    let f = |x: f64, y: f64| 0.15 * (1.3 * x).sin() * (0.9 * y).cos() + 0.05 * (3.1 * x + y).sin();
+    let mut out = Vec::new();
+    for i in 0..n {
+        for j in 0..n {
+            let pts = (0..4)
+                .map(|a| {
+                    (0..4)
+                        .map(|b| {
+                            let (x, y) = (i as f64 + a as f64 / 3.0, j as f64 + b as f64 / 3.0);
+                            [x, y, f(x, y)]
+                        })
+                        .collect()
+                })
+                .collect();
+            out.push(RefPatch::polynomial(pts));
+        }
+    }
+    out
+}

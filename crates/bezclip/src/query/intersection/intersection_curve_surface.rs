@@ -163,10 +163,10 @@ pub fn curve_patch_roots(
         if crate::surface::bvh::Aabb::of_points(&nc.points).gap(&crate::surface::bvh::Aabb::of_points(&ns.points)) > reach {
             continue;
         }
-        let (su, sv) = patch.partials(cs[0], cs[1]);
+        let (on_patch, [su, sv]) = ps.eval_with_jacobian(cs);
         let normal = math::cross(&su, &sv);
         let chord = math::sub(&nc.points[nc.points.len() - 1], &nc.points[0]);
-        let gap = math::sub(&curve.eval(ct[0]), &patch.eval(cs[0], cs[1]));
+        let gap = math::sub(&curve.eval(ct[0]), &on_patch);
         let side = {
             let a = math::cross(&chord, &normal);
             let a = if math::norm(&a) > 0.0 { a } else { math::cross(&chord, &[1.0, 0.0, 0.0]) };
