@@ -177,8 +177,8 @@ fn touches_is_never_false_where_random_patches_meet() {
                 q[2] += lift;
             }
         }
-        let (d, _) = distance(&[a.clone()], &[b.clone()]);
-        let t = touches(&[a.clone()], &[b.clone()]);
+        let (d, _) = distance(std::slice::from_ref(&a), std::slice::from_ref(&b));
+        let t = touches(std::slice::from_ref(&a), std::slice::from_ref(&b));
         if d.intersects {
             met += 1;
             assert!(t, "case {case}: touches false where they meet");

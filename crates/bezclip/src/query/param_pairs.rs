@@ -195,7 +195,7 @@ impl Piece<'_> {
 /// min_i n·P_i - max_j n·Q_j for unit n (n normalized here; 0 for a zero n).
 pub fn separation_along(n: &Vec3, a: &[Vec3], b: &[Vec3]) -> f64 {
     let l = math::norm(n);
-    if !(l > 0.0) || !l.is_finite() {
+    if l.is_nan() || l <= 0.0 || !l.is_finite() {
         return 0.0;
     }
     let n = math::scale(n, 1.0 / l);
@@ -243,9 +243,9 @@ pub struct PairBest {
 }
 
 impl PairBest {
-    fn offer(&mut self, d2: f64, ia: usize, pa: [f64; 2], xa: Vec3, ib: usize, pb: [f64; 2], xb: Vec3) -> bool {
+    fn offer(&mut self, d2: f64, a: (usize, [f64; 2], Vec3), b: (usize, [f64; 2], Vec3)) -> bool {
         if d2 < self.d2 {
-            *self = PairBest { d2, a: (ia, pa, xa), b: (ib, pb, xb) };
+            *self = PairBest { d2, a, b };
             true
         } else {
             false
@@ -273,7 +273,7 @@ crate::math::min_first_by!(Node, key);
 fn solve_small(k: usize, mut m: [[f64; 4]; 4], mut r: [f64; 4]) -> Option<[f64; 4]> {
     for c in 0..k {
         let p = (c..k).max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs()))?;
-        if !(m[p][c].abs() > 0.0) {
+        if m[p][c].is_nan() || m[p][c] == 0.0 {
             return None;
         }
         m.swap(c, p);
@@ -358,7 +358,7 @@ pub fn polish_pair_in(a: &Piece, b: &Piece, pa: [f64; 2], pb: [f64; 2], ra: &Ran
             diag_max = diag_max.max(m[p][p]);
             rhs[p] = -g[i];
         }
-        if !(diag_max > 0.0) {
+        if diag_max.is_nan() || diag_max <= 0.0 {
             break;
         }
         for (p, row) in m.iter_mut().enumerate().take(f) {
@@ -435,9 +435,9 @@ pub fn min_distance(
             continue;
         }
         let d2 = math::dot(&math::sub(&xa, &xb), &math::sub(&xa, &xb));
-        if best.offer(d2, node.ia, ca, xa, node.ib, cb, xb) {
+        if best.offer(d2, (node.ia, ca, xa), (node.ib, cb, xb)) {
             let (qa, qb, e2) = polish_pair(pa, pb, ca, cb);
-            best.offer(e2, node.ia, qa, pa.eval(qa), node.ib, qb, pb.eval(qb));
+            best.offer(e2, (node.ia, qa, pa.eval(qa)), (node.ib, qb, pb.eval(qb)));
             if best.prunes(lower, tol) {
                 continue;
             }

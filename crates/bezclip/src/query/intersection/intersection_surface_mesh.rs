@@ -25,6 +25,9 @@ use crate::query::{IntersectionCurve, Place, QueryError, QueryOptions, QueryStat
 use crate::shape::{Plane, TriangleMesh};
 use crate::surface::SurfacePatch;
 
+/// Local (s, t) on a patch of an edge curve's parameter.
+type EdgeMap = Box<dyn Fn(f64) -> (f64, f64)>;
+
 /// An end of a cut: surface parameters and the point.
 #[derive(Clone, Copy, Debug)]
 struct End {
@@ -37,7 +40,7 @@ struct End {
 fn in_triangle(p: &Vec3, v: &[Vec3; 3], tol: f64) -> bool {
     let n = math::cross(&math::sub(&v[1], &v[0]), &math::sub(&v[2], &v[0]));
     let nn = math::norm(&n);
-    if !(nn > 0.0) {
+    if nn.is_nan() || nn <= 0.0 {
         return false;
     }
     (0..3).all(|i| {
@@ -64,7 +67,7 @@ fn cut_ends(v: &[Vec3; 3], patch: &SurfacePatch, opts: &QueryOptions, stats: &mu
     let normal = math::cross(&math::sub(&v[1], &v[0]), &math::sub(&v[2], &v[0]));
     if math::norm(&normal) > 0.0 {
         let plane = Plane { origin: v[0], normal };
-        let edges: [(Curve, Box<dyn Fn(f64) -> (f64, f64)>); 4] = [
+        let edges: [(Curve, EdgeMap); 4] = [
             (Curve::from_bezier(bez.iso_u(0.0)), Box::new(|t| (0.0, t))),
             (Curve::from_bezier(bez.iso_u(1.0)), Box::new(|t| (1.0, t))),
             (Curve::from_bezier(bez.iso_v(0.0)), Box::new(|t| (t, 0.0))),
