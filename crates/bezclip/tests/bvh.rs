@@ -152,3 +152,36 @@ fn searches_return_exactly_the_linear_scan() {
         }
     }
 }
+
+#[test]
+fn pair_distances_seeded_through_the_hierarchy_equal_the_minimum_over_all_patch_pairs() {
+    let field = height_field(5);
+    let whole = kernel_surface(&field);
+    let opts = QueryOptions::with_tolerance(TOL);
+    let mut rng = ChaCha8Rng::seed_from_u64(59);
+    let dist_of = |a: &Shape, b: &Shape| {
+        let mut stats = QueryStats::default();
+        match run(Op::Distance, a, b, &opts, &mut stats).unwrap() {
+            Answer::Distance(d) => d.distance,
+            other => panic!("{other:?}"),
+        }
+    };
+    for case in 0..6 {
+        let c = [rng.gen_range(0.5..4.5), rng.gen_range(0.5..4.5), rng.gen_range(0.6..1.2)];
+        let ball = kernel_surface(&sphere_patches(&c, 0.3));
+        let curve = RefCurve {
+            pts: vec![[c[0] - 1.0, c[1], c[2]], [c[0], c[1] + 1.0, c[2] - 0.2], [c[0] + 1.0, c[1], c[2]]],
+            w: vec![1.0, 2.0, 1.0],
+        };
+        let got = dist_of(&Shape::Surface(ball.clone()), &Shape::Surface(whole.clone()));
+        let got_curve = dist_of(&Shape::Curve(curve.kernel()), &Shape::Surface(whole.clone()));
+        let (mut brute, mut brute_curve) = (f64::INFINITY, f64::INFINITY);
+        for p in &field {
+            let one = Shape::Surface(Surface::from_bezier(p.kernel_patch()));
+            brute = brute.min(dist_of(&Shape::Surface(ball.clone()), &one));
+            brute_curve = brute_curve.min(dist_of(&Shape::Curve(curve.kernel()), &one));
+        }
+        assert!((got - brute).abs() <= 2.0 * TOL, "case {case}: {got} vs {brute}");
+        assert!((got_curve - brute_curve).abs() <= 2.0 * TOL, "case {case}: {got_curve} vs {brute_curve}");
+    }
+}

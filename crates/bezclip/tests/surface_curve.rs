@@ -45,12 +45,6 @@ fn distance(curve: &RefCurve, patches: &[RefPatch], swap: bool) -> bezclip::quer
     }
 }
 
-/// Surface point of the kernel surface's (u, v): patch k on u in [k, k+1].
-fn surface_point(patches: &[RefPatch], uv: &[f64]) -> V3 {
-    let k = (uv[0].floor() as usize).min(patches.len() - 1);
-    patches[k].eval(uv[0] - k as f64, uv[1])
-}
-
 #[test]
 fn segments_through_an_exact_sphere_cross_it_at_the_closed_form_points() {
     let mut rng = ChaCha8Rng::seed_from_u64(3);

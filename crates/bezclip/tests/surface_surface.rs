@@ -48,11 +48,6 @@ fn touches(a: &[RefPatch], b: &[RefPatch]) -> bool {
     }
 }
 
-fn surface_point(patches: &[RefPatch], uv: &[f64]) -> V3 {
-    let k = (uv[0].floor() as usize).min(patches.len() - 1);
-    patches[k].eval(uv[0] - k as f64, uv[1])
-}
-
 fn boxes_apart(a: &[RefPatch], b: &[RefPatch]) -> f64 {
     let pa: Vec<V3> = a.iter().flat_map(|p| p.points()).collect();
     let pb: Vec<V3> = b.iter().flat_map(|p| p.points()).collect();

@@ -22,11 +22,12 @@
 //!
 //! # Upper bounds and polishing
 //! U is the best distance attained: box centers, and from a center that
-//! improved U, the Gauss-Newton (Levenberg-Marquardt) minimization of
-//! |A(x) - B(y)|² over the pieces' closed parameter squares (variables at
-//! a bound with the gradient pushing out are held there, so minima on edges
-//! and corners are polished too): the stationary system of the up to four
-//! parameters.
+//! improved U, the minimization of |A(x) - B(y)|² over the pieces' closed
+//! parameter squares by Newton's method on its stationary system (the
+//! gradient J^T (A - B) of the up to four parameters, its Jacobian by
+//! central differences, damped until each step descends; variables at a
+//! bound with the gradient pushing out are held there, so minima on edges
+//! and corners are polished too).
 //!
 //! # Search
 //! Boxes are taken best first; a box with L >= U - tol is dropped, and the
@@ -43,6 +44,7 @@ use crate::clip::SolveError;
 use crate::curve::RationalBezierCurve;
 use crate::math::{self, Vec3};
 use crate::query::{QueryError, QueryStats};
+use crate::surface::bvh::{Aabb, Bvh};
 use crate::surface::RationalBezierSurface;
 
 /// Most boxes one search may examine before it gives up with
@@ -294,9 +296,9 @@ fn solve_small(k: usize, mut m: [[f64; 4]; 4], mut r: [f64; 4]) -> Option<[f64; 
     x.iter().all(|v| v.is_finite()).then_some(x)
 }
 
-/// Levenberg-Marquardt on |A(x) - B(y)|² from (pa, pb) over the closed unit
-/// parameter squares (see the module doc); the best point met and its
-/// squared distance.
+/// Minimizes |A(x) - B(y)|² from (pa, pb) over the closed unit parameter
+/// squares by damped Newton steps (see the module doc); the best point met
+/// and its squared distance.
 pub fn polish_pair(a: &Piece, b: &Piece, pa: [f64; 2], pb: [f64; 2]) -> ([f64; 2], [f64; 2], f64) {
     polish_pair_in(a, b, pa, pb, &Range::UNIT, &Range::UNIT)
 }
@@ -317,6 +319,23 @@ pub fn polish_pair_in(a: &Piece, b: &Piece, pa: [f64; 2], pb: [f64; 2], ra: &Ran
         xb[..nb].copy_from_slice(&x[na..k]);
         (xa, xb)
     };
+    // r = A - B, and the gradient of |r|²/2: g_i = J_i·r (b's columns negated).
+    let jet = |x: &[f64; 4]| -> (Vec3, [f64; 4], [Vec3; 4]) {
+        let (xa, xb) = unpack(x);
+        let (pa, ja) = a.eval_with_jacobian(xa);
+        let (pb, jb) = b.eval_with_jacobian(xb);
+        let r = math::sub(&pa, &pb);
+        let mut cols = [[0.0; 3]; 4];
+        cols[..na].copy_from_slice(&ja[..na]);
+        for i in 0..nb {
+            cols[na + i] = math::scale(&jb[i], -1.0);
+        }
+        let mut g = [0.0; 4];
+        for i in 0..k {
+            g[i] = math::dot(&cols[i], &r);
+        }
+        (r, g, cols)
+    };
     let mut x = [0.0; 4];
     x[..na].copy_from_slice(&pa[..na]);
     x[na..k].copy_from_slice(&pb[..nb]);
@@ -324,53 +343,68 @@ pub fn polish_pair_in(a: &Piece, b: &Piece, pa: [f64; 2], pb: [f64; 2], ra: &Ran
         let (xa, xb) = unpack(x);
         math::sub(&a.eval(xa), &b.eval(xb))
     };
-    let mut r = residual(&x);
-    let mut d2 = math::dot(&r, &r);
+    let mut d2 = {
+        let r = residual(&x);
+        math::dot(&r, &r)
+    };
     for _ in 0..40 {
         if d2 == 0.0 {
             break;
         }
-        let (xa, xb) = unpack(&x);
-        let (_, ja) = a.eval_with_jacobian(xa);
-        let (_, jb) = b.eval_with_jacobian(xb);
-        let cols: [Vec3; 4] = {
-            let mut c = [[0.0; 3]; 4];
-            c[..na].copy_from_slice(&ja[..na]);
-            for i in 0..nb {
-                c[na + i] = math::scale(&jb[i], -1.0);
-            }
-            c
-        };
-        let g: Vec<f64> = (0..k).map(|i| math::dot(&cols[i], &r)).collect();
+        let (_, g, cols) = jet(&x);
         let free: smallvec::SmallVec<[usize; 4]> =
             (0..k).filter(|&i| !((x[i] <= lo[i] && g[i] > 0.0) || (x[i] >= hi[i] && g[i] < 0.0))).collect();
         if free.is_empty() {
             break;
         }
         let f = free.len();
+        // The Hessian of |r|²/2 on the free variables: J^T J plus the
+        // residual's curvature, by central differences of the gradient
+        // (Gauss-Newton alone is singular where the two pieces' tangents are
+        // parallel: a rim above a saddle-free patch).
         let mut m = [[0.0; 4]; 4];
         let mut rhs = [0.0; 4];
         let mut diag_max = 0.0f64;
         for (p, &i) in free.iter().enumerate() {
+            let h = 1e-6 * (hi[i] - lo[i]).max(1e-300);
+            let (mut xp, mut xm) = (x, x);
+            xp[i] = (x[i] + h).min(hi[i]);
+            xm[i] = (x[i] - h).max(lo[i]);
+            let (gp, gm) = (jet(&xp).1, jet(&xm).1);
             for (q, &j) in free.iter().enumerate() {
-                m[p][q] = math::dot(&cols[i], &cols[j]);
+                let fd = (gp[j] - gm[j]) / (xp[i] - xm[i]);
+                let gn = math::dot(&cols[i], &cols[j]);
+                m[q][p] = if fd.is_finite() { fd } else { gn };
             }
-            diag_max = diag_max.max(m[p][p]);
             rhs[p] = -g[i];
+        }
+        for p in 0..f {
+            for q in 0..p {
+                let s = 0.5 * (m[p][q] + m[q][p]);
+                m[p][q] = s;
+                m[q][p] = s;
+            }
+            diag_max = diag_max.max(m[p][p].abs());
         }
         if diag_max.is_nan() || diag_max <= 0.0 {
             break;
         }
-        for (p, row) in m.iter_mut().enumerate().take(f) {
-            row[p] += 1e-12 * diag_max;
-        }
-        let Some(step) = solve_small(f, m, rhs) else { break };
-        let mut scale = 1.0;
+        // Newton, damped (Levenberg) until the step lowers |r|².
         let mut moved = false;
-        for _ in 0..12 {
+        let mut lambda = 0.0;
+        for _ in 0..14 {
+            let mut md = m;
+            for (p, row) in md.iter_mut().enumerate().take(f) {
+                row[p] += lambda + 1e-14 * diag_max;
+            }
+            lambda = if lambda == 0.0 { 1e-8 * diag_max } else { lambda * 10.0 };
+            let Some(step) = solve_small(f, md, rhs) else { continue };
+            if (0..f).map(|p| step[p] * rhs[p]).sum::<f64>() <= 0.0 {
+                continue;
+            }
             let mut y = x;
             for (p, &i) in free.iter().enumerate() {
-                y[i] = (x[i] + scale * step[p]).clamp(lo[i], hi[i]);
+                y[i] = (x[i] + step[p]).clamp(lo[i], hi[i]);
             }
             let ry = residual(&y);
             let e2 = math::dot(&ry, &ry);
@@ -380,11 +414,9 @@ pub fn polish_pair_in(a: &Piece, b: &Piece, pa: [f64; 2], pb: [f64; 2], ra: &Ran
                 // its roundoff.
                 moved = change > 1e-16 && d2 - e2 > 1e-15 * d2;
                 x = y;
-                r = ry;
                 d2 = e2;
                 break;
             }
-            scale *= 0.5;
         }
         if !moved {
             break;
@@ -426,7 +458,7 @@ pub fn min_distance(
         let (ca, cb) = (node.ra.center(), node.rb.center());
         let (xa, ja) = pa.eval_with_jacobian(ca);
         let (xb, jb) = pb.eval_with_jacobian(cb);
-        let mut lower = crate::surface::bvh::Aabb::of_points(&na.points).gap(&crate::surface::bvh::Aabb::of_points(&nb.points));
+        let mut lower = Aabb::of_points(&na.points).gap(&Aabb::of_points(&nb.points));
         for d in trial_directions(pa, &xa, &ja, pb, &xb, &jb) {
             lower = lower.max(separation_along(&d, &na.points, &nb.points));
         }
@@ -456,4 +488,34 @@ pub fn min_distance(
         }
     }
     Ok(best)
+}
+
+/// The piece pairs worth searching, seeded through b's hierarchy without
+/// forming all n·m pairs: U0 = the smallest distance between a point of a
+/// piece of a (`a_points[i]`) and one of b (`b_points[j]`), found for each
+/// i best first over b's boxes, is attained, so a pair whose boxes are
+/// farther apart than U0 cannot hold the minimum; the others come with
+/// their box gap as first lower bound.
+pub fn seed_pairs(a_boxes: &[Aabb], a_points: &[Vec3], b: &Bvh, b_points: &[Vec3]) -> Vec<(usize, usize, f64)> {
+    let mut u0 = f64::INFINITY;
+    for q in a_points {
+        let _ = b.best_first(
+            |bx| bx.distance_to_point(q),
+            |j, _| -> Result<f64, ()> {
+                u0 = u0.min(math::dist(q, &b_points[j]));
+                Ok(u0)
+            },
+        );
+    }
+    let mut pairs = Vec::new();
+    for (i, ab) in a_boxes.iter().enumerate() {
+        b.search(
+            |bx| bx.gap(ab) <= u0,
+            |j| {
+                pairs.push((i, j, ab.gap(b.patch_box(j))));
+                false
+            },
+        );
+    }
+    pairs
 }

@@ -79,7 +79,8 @@ impl RefPatch {
     }
 }
 
-/// A surface of several patches for the kernel (patch k on u in [k, k+1]).
+/// A surface of several patches for the kernel (patch k on u in
+/// [2k, 2k + 1], so that a surface u names its patch even at u = 2k + 1).
 pub fn kernel_surface(patches: &[RefPatch]) -> bezclip::surface::Surface {
     bezclip::surface::Surface::new(
         patches
@@ -87,11 +88,17 @@ pub fn kernel_surface(patches: &[RefPatch]) -> bezclip::surface::Surface {
             .enumerate()
             .map(|(k, p)| bezclip::surface::SurfacePatch {
                 bezier: p.kernel_patch(),
-                u_range: [k as f64, k as f64 + 1.0],
+                u_range: [2.0 * k as f64, 2.0 * k as f64 + 1.0],
                 v_range: [0.0, 1.0],
             })
             .collect(),
     )
+}
+
+/// The point of [`kernel_surface`]'s surface parameters (u, v).
+pub fn surface_point(patches: &[RefPatch], uv: &[f64]) -> V3 {
+    let k = ((uv[0] / 2.0).floor() as usize).min(patches.len() - 1);
+    patches[k].eval(uv[0] - 2.0 * k as f64, uv[1])
 }
 
 /// The exact sphere of center c and radius r as 8 rational biquadratic

@@ -8,7 +8,7 @@
 use crate::curve::Curve;
 use crate::query::distance::distance_curve_point::result_from_gap;
 use crate::query::distance::distance_surface_point::no_patches;
-use crate::query::param_pairs::{min_distance, Piece};
+use crate::query::param_pairs::{min_distance, seed_pairs, Piece};
 use crate::query::{DistanceResult, Place, QueryError, QueryOptions, QueryStats};
 use crate::surface::bvh::Aabb;
 use crate::surface::Surface;
@@ -25,15 +25,17 @@ pub(crate) fn closest_curve_surface(
     }
     let a: Vec<Piece> = curve.pieces.iter().map(|p| Piece::Curve(&p.bezier)).collect();
     let b: Vec<Piece> = surface.patches.iter().map(|p| Piece::Patch(&p.bezier)).collect();
-    let bvh = surface.bvh();
-    let mut pairs = Vec::with_capacity(a.len() * b.len());
-    for (i, piece) in curve.pieces.iter().enumerate() {
-        let (lo, hi) = piece.bezier.control_box();
-        let cbox = Aabb { lo, hi };
-        for j in 0..b.len() {
-            pairs.push((i, j, cbox.gap(bvh.patch_box(j))));
-        }
-    }
+    let boxes: Vec<Aabb> = curve
+        .pieces
+        .iter()
+        .map(|p| {
+            let (lo, hi) = p.bezier.control_box();
+            Aabb { lo, hi }
+        })
+        .collect();
+    let mids: Vec<crate::math::Vec3> = curve.pieces.iter().map(|p| p.bezier.eval(0.5)).collect();
+    let centers: Vec<crate::math::Vec3> = surface.patches.iter().map(|p| p.bezier.eval(0.5, 0.5)).collect();
+    let pairs = seed_pairs(&boxes, &mids, surface.bvh(), &centers);
     let best = min_distance(&a, &b, &pairs, opts.tolerance, stats)?;
     let (ia, pa, xa) = best.a;
     let (ib, pb, xb) = best.b;

@@ -1,15 +1,16 @@
 //! `distance` between a surface and a triangle mesh, without tessellating
 //! the surface: each triangle ABC is the collapsed bilinear patch with net
 //! \[\[A, A\], \[B, C\]\] (exactly the triangle, (1 - u)A + u((1 - v)B + vC)),
-//! and every (triangle, patch) pair, seeded with the gap of their boxes,
-//! goes to the branch and bound over sub-patch pairs
+//! and the (triangle, patch) pairs whose boxes are nearer than an attained
+//! distance (seeded through the surface's hierarchy), with the gap of their
+//! boxes, go to the branch and bound over sub-patch pairs
 //! ([`crate::query::param_pairs`]): control-net lower bounds, Gauss-Newton
 //! polishing, best first. Within the tolerance of 0 they meet.
 
 use crate::math::Vec3;
 use crate::query::distance::distance_curve_point::result_from_gap;
 use crate::query::distance::distance_surface_point::no_patches;
-use crate::query::param_pairs::{min_distance, Piece};
+use crate::query::param_pairs::{min_distance, seed_pairs, Piece};
 use crate::query::{DistanceResult, Place, QueryError, QueryOptions, QueryStats};
 use crate::shape::TriangleMesh;
 use crate::surface::bvh::Aabb;
@@ -34,14 +35,12 @@ fn closest(surface: &Surface, mesh: &TriangleMesh, opts: &QueryOptions, stats: &
     let tris: Vec<RationalBezierSurface> = (0..mesh.triangles.len()).map(|f| triangle_patch(mesh, f)).collect();
     let pa: Vec<Piece> = surface.patches.iter().map(|p| Piece::Patch(&p.bezier)).collect();
     let pb: Vec<Piece> = tris.iter().map(Piece::Patch).collect();
-    let bvh = surface.bvh();
-    let mut pairs = Vec::with_capacity(pa.len() * pb.len());
-    for j in 0..pb.len() {
-        let tb = triangle_box(mesh, j);
-        for i in 0..pa.len() {
-            pairs.push((i, j, bvh.patch_box(i).gap(&tb)));
-        }
-    }
+    // Triangles on side a of the seeding, patches (with the hierarchy) on b.
+    let boxes: Vec<Aabb> = (0..pb.len()).map(|f| triangle_box(mesh, f)).collect();
+    let mids: Vec<Vec3> = (0..pb.len()).map(|f| tris[f].eval(0.5, 0.5)).collect();
+    let centers: Vec<Vec3> = surface.patches.iter().map(|p| p.bezier.eval(0.5, 0.5)).collect();
+    let pairs: Vec<(usize, usize, f64)> =
+        seed_pairs(&boxes, &mids, surface.bvh(), &centers).into_iter().map(|(f, k, g)| (k, f, g)).collect();
     if pairs.is_empty() {
         return Err(QueryError::Unsupported { op: "distance".into(), a: "surface".into(), b: "triangle mesh without triangles".into() });
     }
