@@ -303,3 +303,72 @@ fn curve_surface_crossings_match_dense_sign_changes_on_random_rational_pairs() {
         }
     }
 }
+
+#[test]
+fn vertical_segments_cross_a_rational_nurbs_height_field_once_at_its_knot_parameters() {
+    // A NURBS surface over a grid in (x, y) with random heights and
+    // weights, knots on [1, 4] with interior knots: split into patches by
+    // the kernel, its reported (u, v) checked with Cox–de Boor here.
+    let mut rng = ChaCha8Rng::seed_from_u64(61);
+    for case in 0..10 {
+        let (p, q) = (2 + case % 2, 3);
+        let (nu, nv) = (6, 7);
+        let knots = |deg: usize, n: usize| -> Vec<f64> {
+            let inner = n - deg - 1;
+            let mut k = vec![1.0; deg + 1];
+            for i in 1..=inner {
+                k.push(1.0 + 3.0 * i as f64 / (inner + 1) as f64);
+            }
+            k.extend(vec![4.0; deg + 1]);
+            k
+        };
+        let pts: Vec<Vec<V3>> = (0..nu).map(|i| (0..nv).map(|j| [i as f64, j as f64, rng.gen_range(-0.5..0.5)]).collect()).collect();
+        let w: Vec<Vec<f64>> = (0..nu).map(|_| (0..nv).map(|_| rng.gen_range(0.5..2.0)).collect()).collect();
+        let s = RefNurbs { p, q, ku: knots(p, nu), kv: knots(q, nv), pts, w };
+        let surface = s.kernel();
+        for _ in 0..5 {
+            let (x, y) = (rng.gen_range(0.5..nu as f64 - 1.5), rng.gen_range(0.5..nv as f64 - 1.5));
+            let seg = RefCurve { pts: vec![[x, y, -2.0], [x, y, 2.0]], w: vec![1.0, 1.0] };
+            let mut stats = QueryStats::default();
+            let Answer::Intersect(res) = run(
+                Op::Intersect,
+                &Shape::Curve(seg.kernel()),
+                &Shape::Surface(surface.clone()),
+                &QueryOptions::with_tolerance(TOL),
+                &mut stats,
+            )
+            .unwrap() else {
+                panic!()
+            };
+            assert_eq!(res.points.len(), 1, "case {case}: {:?}", res.points);
+            let pl = &res.points[0];
+            let uv = pl.param_b.as_ref().unwrap();
+            assert!(uv.iter().all(|t| (1.0..=4.0).contains(t)), "case {case}: {uv:?}");
+            assert!(dist(&s.eval(uv[0], uv[1]), &pl.point) <= 4.0 * TOL, "case {case}");
+            assert!((pl.point[0] - x).abs() <= 2.0 * TOL && (pl.point[1] - y).abs() <= 2.0 * TOL);
+            // Distance from a lifted copy: the vertical gap is not the
+            // distance, but the reported places are on the shapes.
+            let lifted = RefCurve { pts: vec![[x - 0.5, y, 1.5], [x + 0.5, y, 1.5]], w: vec![1.0, 1.0] };
+            let Answer::Distance(d) = run(
+                Op::Distance,
+                &Shape::Surface(surface.clone()),
+                &Shape::Curve(lifted.kernel()),
+                &QueryOptions::with_tolerance(TOL),
+                &mut stats,
+            )
+            .unwrap() else {
+                panic!()
+            };
+            let (a, b) = d.closest.unwrap();
+            assert!(dist(&s.eval(a.param[0], a.param[1]), &a.point) <= 4.0 * TOL, "case {case}");
+            assert!(dist(&lifted.eval(b.param[0]), &b.point) <= 4.0 * TOL, "case {case}");
+            assert!((dist(&a.point, &b.point) - d.distance).abs() <= 2.0 * TOL || d.intersects);
+            let r = |z: &[f64]| sub(&s.eval(1.0 + 3.0 * z[0], 1.0 + 3.0 * z[1]), &lifted.eval(z[2]));
+            let (_, dref) = dense_min(3, 16, 12, &r);
+            assert!(d.distance <= dref + 2.0 * TOL, "case {case}: {} vs {dref}", d.distance);
+            if d.distance > dref - 1e-9 {
+                assert!((d.distance - dref).abs() <= 1e-7, "case {case}: {} vs {dref}", d.distance);
+            }
+        }
+    }
+}

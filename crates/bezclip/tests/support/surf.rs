@@ -365,3 +365,56 @@ pub fn height_field(n: usize) -> Vec<RefPatch> {
     }
     out
 }
+
+/// B-spline basis N_{i,p}(t) by the Cox–de Boor recursion (the last knot
+/// span closed on the right).
+pub fn bspline_basis(knots: &[f64], i: usize, p: usize, t: f64) -> f64 {
+    if p == 0 {
+        let last = knots[knots.len() - 1];
+        let inside = knots[i] <= t && (t < knots[i + 1] || (t == last && knots[i + 1] == last && knots[i] < last));
+        return if inside { 1.0 } else { 0.0 };
+    }
+    let mut s = 0.0;
+    let d1 = knots[i + p] - knots[i];
+    if d1 > 0.0 {
+        s += (t - knots[i]) / d1 * bspline_basis(knots, i, p - 1, t);
+    }
+    let d2 = knots[i + p + 1] - knots[i + 1];
+    if d2 > 0.0 {
+        s += (knots[i + p + 1] - t) / d2 * bspline_basis(knots, i + 1, p - 1, t);
+    }
+    s
+}
+
+/// A rational NURBS surface evaluated by Cox–de Boor.
+#[derive(Clone, Debug)]
+pub struct RefNurbs {
+    pub p: usize,
+    pub q: usize,
+    pub ku: Vec<f64>,
+    pub kv: Vec<f64>,
+    pub pts: Vec<Vec<V3>>,
+    pub w: Vec<Vec<f64>>,
+}
+
+impl RefNurbs {
+    pub fn eval(&self, u: f64, v: f64) -> V3 {
+        let mut num = [0.0; 3];
+        let mut den = 0.0;
+        for i in 0..self.pts.len() {
+            let bu = bspline_basis(&self.ku, i, self.p, u);
+            if bu == 0.0 {
+                continue;
+            }
+            for j in 0..self.pts[0].len() {
+                let b = bu * bspline_basis(&self.kv, j, self.q, v) * self.w[i][j];
+                num = add(&num, &scale(&self.pts[i][j], b));
+                den += b;
+            }
+        }
+        scale(&num, 1.0 / den)
+    }
+    pub fn kernel(&self) -> bezclip::surface::Surface {
+        bezclip::surface::nurbs::nurbs_surface_to_patches(self.p, self.q, &self.ku, &self.kv, &self.pts, Some(&self.w))
+    }
+}
