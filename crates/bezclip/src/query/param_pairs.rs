@@ -14,8 +14,8 @@
 //! ```
 //!
 //! tried along the gap between the box centers, along each patch's normal
-//! there and along the gap's part normal to each curve's tangent (the
-//! common normal near a minimum); the distance between the nets' boxes is a
+//! there, along the gap's part normal to each curve's tangent, and along
+//! the gap of the best pair so far (the common normal near a minimum); the distance between the nets' boxes is a
 //! bound too. The larger, less a roundoff margin (16 ε times the largest
 //! coordinate), is the box's bound L. Near an isolated minimum L errs by the
 //! hull's thickness, O(κh²) for boxes of size h.
@@ -461,6 +461,11 @@ pub fn min_distance(
         let mut lower = Aabb::of_points(&na.points).gap(&Aabb::of_points(&nb.points));
         for d in trial_directions(pa, &xa, &ja, pb, &xb, &jb) {
             lower = lower.max(separation_along(&d, &na.points, &nb.points));
+        }
+        if best.d2.is_finite() {
+            // The gap of the best pair so far: near the minimum, the common
+            // normal itself.
+            lower = lower.max(separation_along(&math::sub(&best.a.2, &best.b.2), &na.points, &nb.points));
         }
         let lower = (lower - margin).max(node.key);
         if best.prunes(lower, tol) {
