@@ -143,14 +143,15 @@ impl Model {
             }
         }
         if matches!(first, Shape::Surface(_)) {
-            let mut merged = Surface { patches: Vec::new() };
+            let mut patches = Vec::new();
             let mut face_of = Vec::new();
             for (i, f) in faces.into_iter().enumerate() {
                 if let Shape::Surface(s) = f {
                     face_of.extend(std::iter::repeat_n(i, s.patches.len()));
-                    merged.patches.extend(s.patches);
+                    patches.extend(s.patches);
                 }
             }
+            let merged = Surface::new(patches);
             Ok(Model { faces: Faces::Surfaces { merged, face_of }, count, dim: 3 })
         } else {
             let curves: Vec<Curve> = faces.into_iter().filter_map(|f| if let Shape::Curve(c) = f { Some(c) } else { None }).collect();

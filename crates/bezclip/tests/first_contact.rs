@@ -238,7 +238,7 @@ fn fast_ball_never_tunnels_through_a_thin_wall() {
     // the path's unit time touches the first wall when its center reaches
     // x = 1 - r: s = (11 - r) / 20.
     let r = 1e-3;
-    let walls = Surface { patches: [wall(1.0), wall(1.0 + 1e-6)].into_iter().flat_map(|s| s.patches).collect() };
+    let walls = Surface::new([wall(1.0), wall(1.0 + 1e-6)].into_iter().flat_map(|s| s.patches).collect());
     let swept = SweptSphere { radius: r, path: segment_path([-10.0, 0.1, 0.2], [10.0, 0.1, 0.2]) };
     let c = assert_hit(&first_contact(&swept, &Shape::Surface(walls), TOL), (11.0 - r) / 20.0, 2.0 * TOL / 20.0, "thin wall");
     assert!(dist(&c.at.point, &[1.0, 0.1, 0.2]) <= 1e-6);

@@ -462,12 +462,10 @@ fn curves_join_across_the_seam_of_two_patches() {
             b.pts[i][j][0] += 2.0;
         }
     }
-    let surface = Surface {
-        patches: vec![
-            SurfacePatch { bezier: RationalBezierSurface::new(&a.pts, Some(&a.w)), u_range: [0.0, 0.5], v_range: [0.0, 1.0] },
-            SurfacePatch { bezier: RationalBezierSurface::new(&b.pts, Some(&b.w)), u_range: [0.5, 1.0], v_range: [0.0, 1.0] },
-        ],
-    };
+    let surface = Surface::new(vec![
+        SurfacePatch { bezier: RationalBezierSurface::new(&a.pts, Some(&a.w)), u_range: [0.0, 0.5], v_range: [0.0, 1.0] },
+        SurfacePatch { bezier: RationalBezierSurface::new(&b.pts, Some(&b.w)), u_range: [0.5, 1.0], v_range: [0.0, 1.0] },
+    ]);
     let pair = RefPair(a, b);
     let tol = 1e-6;
     // A plane across the seam, an ellipsoid and metaballs sitting on it.

@@ -18,6 +18,7 @@ pub mod extrema;
 pub mod first_contact;
 pub mod intersection;
 pub mod linear;
+pub mod param_pairs;
 pub mod surface_roots;
 pub mod surface_tracing;
 pub mod touches;

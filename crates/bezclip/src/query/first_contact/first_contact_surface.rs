@@ -282,7 +282,7 @@ impl SweepTarget for SurfaceTarget<'_> {
             if best.as_ref().is_some_and(|b| math::box_distance(&part.lo, &part.hi, x) > b.0) {
                 continue;
             }
-            let one = Surface { patches: vec![part.patch.clone()] };
+            let one = Surface::new(vec![part.patch.clone()]);
             let c = closest_points_surface_point(&one, x, opts, stats)?;
             if let Some(place) = c.places.into_iter().next() {
                 let (d, place) = polish_foot(&part.patch, x, place);

@@ -52,13 +52,13 @@ pub fn map_patch_to_unit_frame(patch: &RationalBezierSurface, e: &Ellipsoid) -> 
 /// The whole surface mapped into the unit-ball frame of `e` (same patches,
 /// same parameter ranges).
 pub fn map_surface_to_unit_frame(surface: &Surface, e: &Ellipsoid) -> Surface {
-    Surface {
-        patches: surface
+    Surface::new(
+        surface
             .patches
             .iter()
             .map(|p| SurfacePatch { bezier: map_patch_to_unit_frame(&p.bezier, e), u_range: p.u_range, v_range: p.v_range })
             .collect(),
-    }
+    )
 }
 
 /// Half extents of the ellipsoid's axis-aligned bounding box:
