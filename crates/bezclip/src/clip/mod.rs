@@ -41,6 +41,7 @@
 
 pub mod bivariate;
 pub mod hull;
+pub mod trace;
 
 use crate::bernstein::{coeff_bounds, eval_coeffs, restrict_in_place, restrict_pair_in_place, Bernstein, Coeffs};
 

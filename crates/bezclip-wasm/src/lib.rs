@@ -1,0 +1,251 @@
+//! The browser's door to bezclip: FORMAT.md documents in (JSON text), FORMAT.md
+//! output or typed arrays out. No algorithm lives here; every number comes
+//! from the `bezclip` core ([`bezclip::document`] for queries, the shapes'
+//! own `eval` / `field` for drawing, [`bezclip::clip::trace`] for figure 1).
+//!
+//! Bad input is refused with one line per problem (FORMAT.md, Bad input),
+//! joined by newlines, as the error (a JS `Error` in the browser).
+
+use bezclip::clip::trace::{trace_curve_sphere, TraceAction};
+use bezclip::document::{self, Document};
+use bezclip::shape::Shape;
+use serde_json::{json, Value};
+use wasm_bindgen::prelude::*;
+
+/// Most points one sampling call returns (per direction for surfaces).
+pub const MAX_SAMPLES: usize = 4096;
+
+/// Most steps a figure-1 replay records per piece.
+pub const MAX_TRACE_STEPS: usize = 2000;
+
+/// An error for JS: the problem lines, one per line.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Refused(pub String);
+
+impl From<Refused> for JsValue {
+    fn from(r: Refused) -> JsValue {
+        JsError::new(&r.0).into()
+    }
+}
+
+fn parse(doc: &str) -> Result<Document, Refused> {
+    document::parse(doc).map_err(|e| Refused(e.lines().join("\n")))
+}
+
+fn shape<'a>(doc: &'a Document, name: &str) -> Result<&'a Shape, Refused> {
+    doc.shapes.get(name).ok_or_else(|| Refused(format!("no shape named {name:?}")))
+}
+
+/// The version of the core.
+#[wasm_bindgen]
+pub fn version() -> String {
+    env!("CARGO_PKG_VERSION").to_string()
+}
+
+/// Checks a document: the problem lines (empty when it is good).
+#[wasm_bindgen]
+pub fn check(doc: &str) -> Vec<String> {
+    match document::parse(doc) {
+        Ok(_) => Vec::new(),
+        Err(e) => e.lines(),
+    }
+}
+
+/// Runs every query: FORMAT.md's output `{ "version": 1, "results": [...] }`
+/// as JSON text, exactly what `bezclip query` prints (compact).
+#[wasm_bindgen]
+pub fn run(doc: &str) -> Result<String, Refused> {
+    run_repeat(doc, 1)
+}
+
+/// [`run`] with each query run `repeat` times, `stats.micros` the median
+/// (as `bezclip query --repeat`).
+#[wasm_bindgen]
+pub fn run_repeat(doc: &str, repeat: usize) -> Result<String, Refused> {
+    let d = parse(doc)?;
+    Ok(document::run_timed(&d, repeat).to_string())
+}
+
+/// Points of curve `name` at n + 1 evenly spaced parameters over its domain,
+/// flat `[x0, y0, z0, x1, ...]` (z = 0 in 2D).
+#[wasm_bindgen]
+pub fn sample_curve(doc: &str, name: &str, n: usize) -> Result<Vec<f64>, Refused> {
+    let d = parse(doc)?;
+    let Shape::Curve(c) = shape(&d, name)? else {
+        return Err(Refused(format!("shape {name:?} is not a curve")));
+    };
+    let n = n.clamp(1, MAX_SAMPLES);
+    let (t0, t1) = c.domain();
+    Ok((0..=n).flat_map(|i| c.eval(t0 + (t1 - t0) * i as f64 / n as f64)).collect())
+}
+
+/// Points of surface `name`: for each patch in order, an (n + 1) × (n + 1)
+/// grid in (u, v) (u outer), flat xyz. The patch count is len / (3 (n+1)²).
+#[wasm_bindgen]
+pub fn sample_surface(doc: &str, name: &str, n: usize) -> Result<Vec<f64>, Refused> {
+    let d = parse(doc)?;
+    let Shape::Surface(s) = shape(&d, name)? else {
+        return Err(Refused(format!("shape {name:?} is not a surface")));
+    };
+    let n = n.clamp(1, 256);
+    let mut out = Vec::with_capacity(s.patches.len() * 3 * (n + 1) * (n + 1));
+    for p in &s.patches {
+        for i in 0..=n {
+            for j in 0..=n {
+                out.extend(p.bezier.eval(i as f64 / n as f64, j as f64 / n as f64));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The metaball field F of shape `name` on an nx × ny grid of the rectangle
+/// \[x0, x1\] × \[y0, y1\] (z = 0), row by row from y0: for drawing the solid
+/// F >= threshold.
+#[wasm_bindgen]
+#[allow(clippy::too_many_arguments)]
+pub fn sample_field(doc: &str, name: &str, x0: f64, y0: f64, x1: f64, y1: f64, nx: usize, ny: usize) -> Result<Vec<f64>, Refused> {
+    let d = parse(doc)?;
+    let Shape::Metaballs(m) = shape(&d, name)? else {
+        return Err(Refused(format!("shape {name:?} is not metaballs")));
+    };
+    let (nx, ny) = (nx.clamp(1, MAX_SAMPLES), ny.clamp(1, MAX_SAMPLES));
+    let mut out = Vec::with_capacity(nx * ny);
+    for j in 0..ny {
+        let y = y0 + (y1 - y0) * (j as f64 + 0.5) / ny as f64;
+        for i in 0..nx {
+            let x = x0 + (x1 - x0) * (i as f64 + 0.5) / nx as f64;
+            out.push(m.field(&[x, y, 0.0]));
+        }
+    }
+    Ok(out)
+}
+
+/// Figure 1: the replay of Bézier clipping of e(t) = |P(t) - c|² - R² for
+/// curve `curve` and sphere `sphere`, at the document's tolerance.
+///
+/// JSON `{ "tolerance", "pieces": [ { "t0", "t1", "samples": [[s, N_e(s)], ...],
+/// "steps": [ { "t0", "t1", "coeffs", "action": "clip" | "split" | "discard" |
+/// "root", "to": [a, b] | "at": s | "t": s } ], "roots": [s...], "truncated" } ] }`
+/// with s the piece's own parameter and N_e = W²·e the numerator that is clipped.
+#[wasm_bindgen]
+pub fn clip_trace(doc: &str, curve: &str, sphere: &str, samples: usize) -> Result<String, Refused> {
+    let d = parse(doc)?;
+    let Shape::Curve(c) = shape(&d, curve)? else {
+        return Err(Refused(format!("shape {curve:?} is not a curve")));
+    };
+    let Shape::Sphere(s) = shape(&d, sphere)? else {
+        return Err(Refused(format!("shape {sphere:?} is not a sphere")));
+    };
+    let samples = samples.clamp(2, MAX_SAMPLES);
+    let traces = trace_curve_sphere(c, s, d.tolerance, MAX_TRACE_STEPS);
+    let pieces: Vec<Value> = traces
+        .iter()
+        .zip(&c.pieces)
+        .map(|(tr, piece)| {
+            let ne = bezclip::query::touches::touches_curve_sphere::sphere_test_numerator(&piece.bezier, s);
+            let pts: Vec<Value> = (0..=samples)
+                .map(|i| {
+                    let x = i as f64 / samples as f64;
+                    json!([x, ne.eval(x)])
+                })
+                .collect();
+            let steps: Vec<Value> = tr
+                .steps
+                .iter()
+                .map(|st| {
+                    let mut m = json!({ "t0": st.t0, "t1": st.t1, "coeffs": st.coeffs });
+                    let (k, v) = match st.action {
+                        TraceAction::Discard => ("discard", Value::Null),
+                        TraceAction::Clip { t0, t1 } => ("clip", json!([t0, t1])),
+                        TraceAction::Split { at } => ("split", json!(at)),
+                        TraceAction::Root { t } => ("root", json!(t)),
+                    };
+                    m["action"] = json!(k);
+                    match k {
+                        "clip" => m["to"] = v,
+                        "split" => m["at"] = v,
+                        "root" => m["t"] = v,
+                        _ => {}
+                    }
+                    m
+                })
+                .collect();
+            json!({ "t0": piece.t0, "t1": piece.t1, "samples": pts, "steps": steps, "roots": tr.roots, "truncated": tr.truncated })
+        })
+        .collect();
+    Ok(json!({ "tolerance": d.tolerance, "pieces": pieces }).to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const DOC: &str = r#"{ "version": 1,
+      "shapes": { "c": { "type": "bezier_curve", "points": [[-2, 0], [0, 3], [2, 0]], "weights": [1, 2, 1] },
+                  "s": { "type": "sphere", "center": [0, 1], "radius": 1.5 } },
+      "queries": [ { "id": "q", "op": "intersect", "a": "c", "b": "s" } ] }"#;
+
+    #[test]
+    fn run_is_the_document_runner() {
+        let mine: Value = serde_json::from_str(&run(DOC).unwrap()).unwrap();
+        let core: Value = serde_json::from_str(&document::run_text(DOC).unwrap()).unwrap();
+        // Everything but the wall time agrees.
+        let strip = |mut v: Value| {
+            v["results"][0]["stats"]["micros"] = json!(0);
+            v
+        };
+        assert_eq!(strip(mine), strip(core));
+    }
+
+    #[test]
+    fn bad_input_names_the_place() {
+        let bad = DOC.replace("\"radius\": 1.5", "\"radius\": -1");
+        let lines = check(&bad);
+        assert_eq!(lines.len(), 1);
+        assert!(lines[0].starts_with("shapes.s.radius"), "{lines:?}");
+        assert!(matches!(run(&bad), Err(Refused(m)) if m.starts_with("shapes.s.radius")));
+    }
+
+    #[test]
+    fn samples_lie_on_the_curve() {
+        // The conic with weights 1, 2, 1: P(1/2) = (0, 2·2·3/4 / (1/4 + 1 + 1/4)) = (0, 2).
+        let pts = sample_curve(DOC, "c", 2).unwrap();
+        assert_eq!(pts.len(), 9);
+        assert!((pts[3]).abs() < 1e-15 && (pts[4] - 2.0).abs() < 1e-12, "{pts:?}");
+        assert!(sample_curve(DOC, "s", 4).is_err());
+    }
+
+    #[test]
+    fn trace_roots_are_the_crossings() {
+        let t: Value = serde_json::from_str(&clip_trace(DOC, "c", "s", 8).unwrap()).unwrap();
+        let roots = t["pieces"][0]["roots"].as_array().unwrap();
+        assert_eq!(roots.len(), 2, "{roots:?} {}", t["tolerance"]);
+        // Independent: the curve meets the circle where |P(t) - (0, 1)| = 1.5, found by bisection on samples.
+        let d = parse(DOC).unwrap();
+        let Shape::Curve(c) = &d.shapes["c"] else { panic!() };
+        let f = |t: f64| bezclip::math::dist(&c.eval(t), &[0.0, 1.0, 0.0]) - 1.5;
+        let mut expect = Vec::new();
+        let n = 1000;
+        for i in 0..n {
+            let (mut a, mut b) = (i as f64 / n as f64, (i + 1) as f64 / n as f64);
+            if f(a) * f(b) < 0.0 {
+                for _ in 0..60 {
+                    let m = 0.5 * (a + b);
+                    if f(a) * f(m) <= 0.0 {
+                        b = m
+                    } else {
+                        a = m
+                    }
+                }
+                expect.push(0.5 * (a + b));
+            }
+        }
+        assert_eq!(expect.len(), 2);
+        for (r, e) in roots.iter().zip(&expect) {
+            assert!((r.as_f64().unwrap() - e).abs() < 1e-6, "{r} vs {e}");
+        }
+        let steps = t["pieces"][0]["steps"].as_array().unwrap();
+        assert!(steps.iter().any(|s| s["action"] == "clip"));
+    }
+}
