@@ -79,6 +79,23 @@ pub fn sample_curve(doc: &str, name: &str, n: usize) -> Result<Vec<f64>, Refused
     Ok((0..=n).flat_map(|i| c.eval(t0 + (t1 - t0) * i as f64 / n as f64)).collect())
 }
 
+/// Points of curve `name` at n + 1 evenly spaced parameters over \[t0, t1\]
+/// (clamped to its domain): for drawing an inside interval.
+#[wasm_bindgen]
+pub fn sample_curve_between(doc: &str, name: &str, t0: f64, t1: f64, n: usize) -> Result<Vec<f64>, Refused> {
+    let d = parse(doc)?;
+    let Shape::Curve(c) = shape(&d, name)? else {
+        return Err(Refused(format!("shape {name:?} is not a curve")));
+    };
+    if !(t0.is_finite() && t1.is_finite()) {
+        return Err(Refused(format!("interval [{t0}, {t1}] is not finite")));
+    }
+    let n = n.clamp(1, MAX_SAMPLES);
+    let (d0, d1) = c.domain();
+    let (a, b) = (t0.clamp(d0, d1), t1.clamp(d0, d1));
+    Ok((0..=n).flat_map(|i| c.eval(a + (b - a) * i as f64 / n as f64)).collect())
+}
+
 /// Points of surface `name`: for each patch in order, an (n + 1) × (n + 1)
 /// grid in (u, v) (u outer), flat xyz. The patch count is len / (3 (n+1)²).
 #[wasm_bindgen]

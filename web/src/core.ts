@@ -1,0 +1,54 @@
+// The one door to the bezclip core (Rust compiled to WebAssembly). Every
+// number the playground shows comes through here; the page computes nothing
+// geometric of its own.
+import init, * as wasm from './wasm/bezclip_wasm.js';
+import wasmUrl from './wasm/bezclip_wasm_bg.wasm?url';
+
+export type Vec = number[];
+export interface Shape { type: string; [field: string]: unknown }
+export interface Query { id: string; op: string; a: string; b: string }
+export interface Doc { version: 1; tolerance?: number; shapes: Record<string, Shape>; queries: Query[] }
+export interface Place { param?: number[]; point: Vec; tangent?: boolean; kind?: string; param_interval?: number[] }
+export interface Stats { subdivisions: number; clips: number; newton_steps?: number; micros: number }
+export interface Result {
+  id: string; op: string; stats: Stats; error?: string;
+  distance?: number; signed_distance?: number; intersects?: boolean; maybe?: boolean;
+  closest?: { a: Place; b: Place };
+  points?: Place[]; inside?: number[][];
+  curves?: { uv: number[][]; xyz: number[][]; closed: boolean }[];
+  extrema?: Place[]; min?: Place; max?: Place;
+  [field: string]: unknown;
+}
+export interface Output { version: 1; results: Result[] }
+
+export interface TraceStep { t0: number; t1: number; coeffs: number[]; action: 'clip' | 'split' | 'discard' | 'root'; to?: number[]; at?: number; t?: number }
+export interface TracePiece { t0: number; t1: number; samples: number[][]; steps: TraceStep[]; roots: number[]; truncated: boolean }
+export interface Trace { tolerance: number; pieces: TracePiece[] }
+
+let ready: Promise<void> | null = null;
+
+/** Loads the wasm module once (it is bundled with the page). */
+export function loadCore(): Promise<void> {
+  ready ??= init({ module_or_path: wasmUrl }).then(() => undefined);
+  return ready;
+}
+
+const text = (doc: Doc) => JSON.stringify(doc);
+
+export const core = {
+  version: (): string => wasm.version(),
+  /** Problem lines of a document (empty when good). */
+  check: (doc: Doc): string[] => wasm.check(text(doc)),
+  /** FORMAT.md output, as `bezclip query` prints it. Throws the problem lines. */
+  run: (doc: Doc): Output => JSON.parse(wasm.run(text(doc))),
+  runText: (docText: string): string => wasm.run(docText),
+  runRepeat: (doc: Doc, repeat: number): Output => JSON.parse(wasm.run_repeat(text(doc), repeat)),
+  sampleCurve: (doc: Doc, name: string, n: number): Float64Array => wasm.sample_curve(text(doc), name, n),
+  sampleCurveBetween: (doc: Doc, name: string, t0: number, t1: number, n: number): Float64Array =>
+    wasm.sample_curve_between(text(doc), name, t0, t1, n),
+  sampleSurface: (doc: Doc, name: string, n: number): Float64Array => wasm.sample_surface(text(doc), name, n),
+  sampleField: (doc: Doc, name: string, x0: number, y0: number, x1: number, y1: number, nx: number, ny: number): Float64Array =>
+    wasm.sample_field(text(doc), name, x0, y0, x1, y1, nx, ny),
+  clipTrace: (doc: Doc, curve: string, sphere: string, samples: number): Trace =>
+    JSON.parse(wasm.clip_trace(text(doc), curve, sphere, samples)),
+};

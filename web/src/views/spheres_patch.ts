@@ -1,0 +1,220 @@
+// Spheres and a point against a rational bicubic patch (3D, three.js):
+// the intersection curves of the patch with a ball (traced on the exact
+// surface), the closest points and the signed distances.
+import * as THREE from 'three';
+import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
+import { core, Doc, Output } from '../core';
+import { BaseView, fmt, fmtPt, Row } from '../framework';
+
+type Ball = { center: number[]; radius: number };
+const MOVABLE = ['ball', 'probe', 'q'] as const;
+
+export class SpheresPatchView extends BaseView {
+  id = 'spheres-patch';
+  title = 'Spheres and a point against a rational bicubic patch';
+  note = 'Drag a ball or the point (orange) in the view plane; drag elsewhere to orbit. Red: the intersection curves of the patch with the big ball; black lines: closest points.';
+  private renderer!: THREE.WebGLRenderer;
+  private scene3 = new THREE.Scene();
+  private camera = new THREE.PerspectiveCamera(40, 760 / 560, 0.1, 100);
+  private controls!: OrbitControls;
+  private surfaceMesh: THREE.Mesh | null = null;
+  private dynamic = new THREE.Group();
+  private handlesMeshes: Record<string, THREE.Mesh> = {};
+  private surfaceKey = '';
+  private dragging: string | null = null;
+  private dragPlane = new THREE.Plane();
+  private width = 760;
+  private height = 560;
+
+  protected initialScene(): Doc {
+    const h = [
+      [0, 0.3, 0.2, 0],
+      [0.4, 1.4, -0.6, 0.3],
+      [0.1, -0.8, 1.2, 0.2],
+      [0, 0.2, 0.4, 0.1],
+    ];
+    const points = h.map((row, i) => row.map((z, j) => [-1.5 + i, -1.5 + j, z]));
+    const weights = [
+      [1, 1, 1, 1],
+      [1, 2, 0.7, 1],
+      [1, 0.6, 1.5, 1],
+      [1, 1, 1, 1],
+    ];
+    return {
+      version: 1,
+      tolerance: 1e-9,
+      shapes: {
+        patch: { type: 'bezier_surface', points, weights },
+        ball: { type: 'sphere', center: [0.2, 0.1, 0.4], radius: 0.8 },
+        probe: { type: 'sphere', center: [-0.9, 0.8, 1.5], radius: 0.3 },
+        q: { type: 'point', at: [0.8, -0.7, 1.2] },
+      },
+      queries: [
+        { id: 'ball-curves', op: 'intersect', a: 'patch', b: 'ball' },
+        { id: 'ball-depth', op: 'distance', a: 'patch', b: 'ball' },
+        { id: 'probe-gap', op: 'distance', a: 'patch', b: 'probe' },
+        { id: 'point-gap', op: 'distance', a: 'patch', b: 'q' },
+      ],
+    };
+  }
+
+  protected build(stage: HTMLElement): void {
+    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    this.renderer.setPixelRatio(1);
+    this.renderer.setSize(this.width, this.height);
+    this.renderer.setClearColor(0xfbfbf8);
+    this.renderer.domElement.className = 'plane';
+    stage.append(this.renderer.domElement);
+    this.camera.position.set(3.2, -4.2, 3.6);
+    this.camera.up.set(0, 0, 1);
+    this.camera.lookAt(0, 0, 0.3);
+    this.controls = new OrbitControls(this.camera, this.renderer.domElement);
+    this.controls.target.set(0, 0, 0.3);
+    this.controls.addEventListener('change', () => this.render());
+    this.scene3.add(new THREE.AmbientLight(0xffffff, 0.55));
+    const sun = new THREE.DirectionalLight(0xffffff, 1.6);
+    sun.position.set(2, -3, 5);
+    this.scene3.add(sun);
+    this.scene3.add(this.dynamic);
+    for (const name of MOVABLE) {
+      const m = new THREE.Mesh(
+        new THREE.SphereGeometry(1, 32, 16),
+        new THREE.MeshStandardMaterial({ color: name === 'q' ? 0xe07000 : name === 'ball' ? 0x3a9a6a : 0x5577cc, transparent: true, opacity: name === 'q' ? 1 : 0.45 }),
+      );
+      m.userData.name = name;
+      this.handlesMeshes[name] = m;
+      this.scene3.add(m);
+    }
+    const el = this.renderer.domElement;
+    const ray = new THREE.Raycaster();
+    const ndc = (e: PointerEvent) => {
+      const r = el.getBoundingClientRect();
+      return new THREE.Vector2(((e.clientX - r.left) / r.width) * 2 - 1, -((e.clientY - r.top) / r.height) * 2 + 1);
+    };
+    el.addEventListener(
+      'pointerdown',
+      (e) => {
+        ray.setFromCamera(ndc(e), this.camera);
+        const hit = ray.intersectObjects(Object.values(this.handlesMeshes))[0];
+        if (!hit) return;
+        this.dragging = hit.object.userData.name as string;
+        this.controls.enabled = false;
+        const n = new THREE.Vector3();
+        this.camera.getWorldDirection(n);
+        this.dragPlane.setFromNormalAndCoplanarPoint(n, hit.object.position);
+        el.setPointerCapture?.(e.pointerId);
+        e.stopImmediatePropagation();
+      },
+      { capture: true },
+    );
+    el.addEventListener('pointermove', (e) => {
+      if (!this.dragging) return;
+      ray.setFromCamera(ndc(e), this.camera);
+      const p = new THREE.Vector3();
+      if (!ray.ray.intersectPlane(this.dragPlane, p)) return;
+      const v = [p.x, p.y, p.z].map((c) => Math.round(c * 1e4) / 1e4);
+      const s = this.doc.shapes[this.dragging] as unknown as Record<string, number[]>;
+      if (this.dragging === 'q') s.at = v;
+      else s.center = v;
+      this.update();
+    });
+    const up = () => {
+      this.dragging = null;
+      this.controls.enabled = true;
+    };
+    el.addEventListener('pointerup', up);
+  }
+
+  protected buildControls(el: HTMLElement): void {
+    for (const name of ['ball', 'probe']) {
+      this.slider(el, `${name} radius`, 0.05, 2, 0.01, (this.doc.shapes[name] as unknown as Ball).radius, (v) => {
+        (this.doc.shapes[name] as unknown as Ball).radius = v;
+      });
+    }
+  }
+
+  private surfaceGeometry(): THREE.BufferGeometry {
+    const n = 32;
+    const xyz = core.sampleSurface(this.doc, 'patch', n);
+    const per = (n + 1) * (n + 1);
+    const patches = xyz.length / (3 * per);
+    const index: number[] = [];
+    for (let p = 0; p < patches; p++) {
+      for (let i = 0; i < n; i++) {
+        for (let j = 0; j < n; j++) {
+          const a = p * per + i * (n + 1) + j;
+          index.push(a, a + n + 1, a + 1, a + 1, a + n + 1, a + n + 2);
+        }
+      }
+    }
+    const g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.BufferAttribute(new Float32Array(xyz), 3));
+    g.setIndex(index);
+    g.computeVertexNormals();
+    return g;
+  }
+
+  private line(points: number[][], color: number, width = 1): THREE.Line {
+    const g = new THREE.BufferGeometry().setFromPoints(points.map((p) => new THREE.Vector3(p[0], p[1], p[2])));
+    return new THREE.Line(g, new THREE.LineBasicMaterial({ color, linewidth: width }));
+  }
+
+  protected draw(): void {
+    const key = JSON.stringify(this.doc.shapes.patch);
+    if (key !== this.surfaceKey) {
+      this.surfaceKey = key;
+      if (this.surfaceMesh) this.scene3.remove(this.surfaceMesh);
+      this.surfaceMesh = new THREE.Mesh(this.surfaceGeometry(), new THREE.MeshStandardMaterial({ color: 0x8fb3d9, side: THREE.DoubleSide, roughness: 0.7 }));
+      this.scene3.add(this.surfaceMesh);
+    }
+    for (const name of MOVABLE) {
+      const s = this.doc.shapes[name] as unknown as { center?: number[]; at?: number[]; radius?: number };
+      const c = s.center ?? s.at!;
+      const m = this.handlesMeshes[name];
+      m.position.set(c[0], c[1], c[2]);
+      m.scale.setScalar(s.radius ?? 0.06);
+    }
+    this.dynamic.clear();
+    for (const c of this.result('ball-curves')?.curves ?? []) {
+      const pts = c.closed ? [...c.xyz, c.xyz[0]] : c.xyz;
+      this.dynamic.add(this.line(pts, 0xcc2222, 3));
+    }
+    for (const id of ['ball-depth', 'probe-gap', 'point-gap']) {
+      const r = this.result(id);
+      if (r?.closest) {
+        this.dynamic.add(this.line([r.closest.a.point, r.closest.b.point], 0x111111));
+        const dot = new THREE.Mesh(new THREE.SphereGeometry(0.03, 12, 8), new THREE.MeshBasicMaterial({ color: 0x111111 }));
+        dot.position.set(r.closest.a.point[0], r.closest.a.point[1], r.closest.a.point[2]);
+        this.dynamic.add(dot);
+      }
+    }
+    this.render();
+  }
+
+  private render(): void {
+    this.renderer?.render(this.scene3, this.camera);
+  }
+
+  handleScreen() {
+    const r = this.renderer.domElement.getBoundingClientRect();
+    return MOVABLE.map((name) => {
+      const p = this.handlesMeshes[name].position.clone().project(this.camera);
+      return { name: `${name}.${name === 'q' ? 'at' : 'center'}`, x: r.left + ((p.x + 1) / 2) * r.width, y: r.top + ((1 - p.y) / 2) * r.height };
+    });
+  }
+
+  protected rows(_out: Output): Row[] {
+    const c = this.result('ball-curves');
+    const rows: Row[] = [['ball: intersection curves', String(c?.curves?.length ?? 0) + (c?.curves?.length ? ` (${c.curves.map((k) => `${k.xyz.length} pts${k.closed ? ', closed' : ''}`).join('; ')})` : '')]];
+    const d = this.result('ball-depth');
+    rows.push(['ball: signed distance', fmt(d?.signed_distance, 10)]);
+    const p = this.result('probe-gap');
+    rows.push(['probe: distance', fmt(p?.distance, 10)]);
+    rows.push(['probe: signed distance', fmt(p?.signed_distance, 10)]);
+    if (p?.closest) rows.push(['probe: closest (u, v)', `${fmtPt(p.closest.a.param)} ${fmtPt(p.closest.a.point)}`]);
+    const q = this.result('point-gap');
+    rows.push(['point: distance', fmt(q?.distance, 10)]);
+    if (q?.closest) rows.push(['point: closest (u, v)', `${fmtPt(q.closest.a.param)} ${fmtPt(q.closest.a.point)}`]);
+    return rows;
+  }
+}
