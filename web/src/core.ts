@@ -5,7 +5,8 @@ import init, * as wasm from './wasm/bezclip_wasm.js';
 import wasmUrl from './wasm/bezclip_wasm_bg.wasm?url';
 
 export type Vec = number[];
-export interface Shape { type: string; [field: string]: unknown }
+// eslint-disable-next-line @typescript-eslint/no-explicit-any
+export interface Shape { type: string; [field: string]: any }
 export interface Query { id: string; op: string; a: string; b: string }
 export interface Doc { version: 1; tolerance?: number; shapes: Record<string, Shape>; queries: Query[] }
 export interface Place { param?: number[]; point: Vec; tangent?: boolean; kind?: string; param_interval?: number[] }
@@ -21,7 +22,7 @@ export interface Result {
 }
 export interface Output { version: 1; results: Result[] }
 
-export interface TraceStep { t0: number; t1: number; coeffs: number[]; action: 'clip' | 'split' | 'discard' | 'root'; to?: number[]; at?: number; t?: number }
+export interface TraceStep { t0: number; t1: number; coeffs: number[]; action: 'clip' | 'split' | 'discard' | 'root'; to?: number[]; at?: number; t?: number; root?: number }
 export interface TracePiece { t0: number; t1: number; samples: number[][]; steps: TraceStep[]; roots: number[]; truncated: boolean }
 export interface Trace { tolerance: number; pieces: TracePiece[] }
 

@@ -188,7 +188,7 @@ export abstract class BaseView implements View {
 
   /** One slider per weight of curve `name` (weights default to 1). */
   protected weightSliders(el: HTMLElement, name: string): void {
-    const c = this.doc.shapes[name] as { points: Vec[]; weights?: number[] };
+    const c = this.doc.shapes[name] as unknown as { points: Vec[]; weights?: number[] };
     if (!c.weights) c.weights = c.points.map(() => 1);
     const h = document.createElement('div');
     h.className = 'group';
@@ -196,7 +196,7 @@ export abstract class BaseView implements View {
     el.append(h);
     c.weights.forEach((w, i) =>
       this.slider(el, `w${i}`, 0.1, 4, 0.01, w, (v) => {
-        (this.doc.shapes[name] as { weights: number[] }).weights[i] = v;
+        (this.doc.shapes[name] as unknown as { weights: number[] }).weights[i] = v;
       }),
     );
   }
@@ -204,7 +204,7 @@ export abstract class BaseView implements View {
 
 /** Handles for the control points of curve `name`. */
 export function controlHandles(doc: () => Doc, name: string): Handle[] {
-  const pts = () => (doc().shapes[name] as { points: Vec[] }).points;
+  const pts = () => (doc().shapes[name] as unknown as { points: Vec[] }).points;
   return pts().map((_, i) => ({
     name: `${name}.points[${i}]`,
     get: () => pts()[i],

@@ -19,16 +19,19 @@ const OUT = join(ROOT, 'web/test-output');
 const VIEWS = ['fig1', 'fig5-point', 'fig5-circles', 'fig5-metaballs', 'spheres-patch'];
 const FIG5 = ['fig5-point', 'fig5-circles', 'fig5-metaballs'];
 
-let server, browser, base, profile;
+let server, browser, base, profile; // browser: the persistent context
 
 before(async () => {
   mkdirSync(OUT, { recursive: true });
   server = await serve(DIST, 0);
   base = `http://127.0.0.1:${server.address().port}/`;
   profile = mkdtempSync(join(tmpdir(), 'bezclip-chromium-'));
-  browser = await chromium.launch({
+  // A fresh profile (--user-data-dir) each run: playwright passes it as userDataDir.
+  browser = await chromium.launchPersistentContext(profile, {
     executablePath: '/usr/bin/chromium',
     headless: true,
+    viewport: { width: 1400, height: 900 },
+    acceptDownloads: true,
     args: [
       '--headless',
       '--no-sandbox',
@@ -38,7 +41,6 @@ before(async () => {
       '--disable-background-networking',
       '--disable-component-update',
       '--disable-sync',
-      `--user-data-dir=${profile}`,
       // WebGL without a GPU: the software rasterizer (for the 3D view).
       '--use-angle=swiftshader',
       '--enable-unsafe-swiftshader',
@@ -54,8 +56,8 @@ after(async () => {
 
 /** A page on view `id`, collecting console errors and page errors. */
 async function open(id) {
-  const context = await browser.newContext({ viewport: { width: 1400, height: 900 }, acceptDownloads: true });
-  const page = await context.newPage();
+  const page = await browser.newPage();
+  const context = page;
   const errors = [];
   page.on('console', (m) => {
     if (m.type() === 'error') errors.push(`console: ${m.text()}`);
@@ -81,7 +83,7 @@ function native(doc, extra = []) {
   const file = join(dir, 'scene.json');
   writeFileSync(file, JSON.stringify(doc));
   try {
-    return JSON.parse(execFileSync(BEZCLIP, ['query', file, ...extra], { encoding: 'utf8' }));
+    return JSON.parse(execFileSync(BEZCLIP, ['query', file, ...extra], { encoding: 'utf8', maxBuffer: 1 << 28 }));
   } finally {
     rmSync(dir, { recursive: true, force: true });
   }
@@ -217,7 +219,17 @@ test('figure 1: the step button advances the clipping to the roots the query fin
   const params = out.results[0].points.map((p) => p.param[0]);
   assert.equal(end.roots.length, params.length, `replay roots ${end.roots} vs query ${params}`);
   end.roots.forEach((r, i) => assert.ok(Math.abs(r - params[i]) < 1e-6, `${r} vs ${params[i]}`));
-  // Independent check of the roots: |P(t) - c| = R at each, on the curve sampled by the core.
+  // Each root is a crossing: |P(t) - c| = R there (P evaluated directly, not by clipping).
+  const misses = await page.evaluate((roots) => {
+    const v = window.playground.view();
+    const doc = v.scene();
+    const { center, radius } = doc.shapes.circle;
+    return roots.map((t) => {
+      const p = window.playground.core.sampleCurveBetween(doc, 'curve', t, t, 1);
+      return Math.abs(Math.hypot(p[0] - center[0], p[1] - center[1]) - radius);
+    });
+  }, end.roots);
+  for (const m of misses) assert.ok(m < 1e-8, `root off the circle by ${m}`);
   assert.deepEqual(errors, []);
   await context.close();
 });
@@ -262,19 +274,21 @@ test('speed: query work per frame of each figure-5 view, in the browser and nati
   const rows = [];
   for (const id of FIG5) {
     const { page, context } = await open(id);
-    const ms = await page.evaluate(() => {
+    const { ms, out } = await page.evaluate(() => {
       const v = window.playground.view();
       for (let i = 0; i < 50; i++) v.queryFrame();
       const n = 500;
+      let out = null;
       const t0 = performance.now();
-      for (let i = 0; i < n; i++) v.queryFrame();
-      return (performance.now() - t0) / n;
+      for (let i = 0; i < n; i++) out = v.queryFrame().out;
+      return { ms: (performance.now() - t0) / n, out };
     });
     const scene = await page.evaluate(() => window.playground.view().scene());
     const nat = native(scene, ['--repeat', '101']);
+    // The timed frames answer what the native command answers.
+    assertClose(strip(out), strip(nat), 1e-9);
     const nativeMicros = nat.results.reduce((s, r) => s + r.stats.micros, 0);
-    const wasmMicros = (await shown(page)).results.length;
-    rows.push({ view: id, queries: wasmMicros, browser_ms_per_frame: ms, native_us_sum_of_medians: nativeMicros });
+    rows.push({ view: id, queries: out.results.length, browser_ms_per_frame: ms, native_us_sum_of_medians: nativeMicros });
     await context.close();
   }
   const wasm = readdirSync(join(DIST, 'assets')).filter((f) => f.endsWith('.wasm'));
@@ -286,5 +300,4 @@ test('speed: query work per frame of each figure-5 view, in the browser and nati
   for (const r of rows) console.log(`${r.view} | ${r.queries} | ${r.browser_ms_per_frame.toFixed(4)} | ${r.native_us_sum_of_medians.toFixed(1)}`);
   console.log(`wasm module ${report.wasm_bytes} bytes, page JS ${report.js_bytes} bytes`);
   // The speed itself is recorded in BENCHMARKS.md, not asserted here.
-  assert.ok(rows.every((r) => r.browser_ms_per_frame > 0));
 });

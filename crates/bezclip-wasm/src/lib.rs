@@ -143,7 +143,7 @@ pub fn sample_field(doc: &str, name: &str, x0: f64, y0: f64, x1: f64, y1: f64, n
 ///
 /// JSON `{ "tolerance", "pieces": [ { "t0", "t1", "samples": [[s, N_e(s)], ...],
 /// "steps": [ { "t0", "t1", "coeffs", "action": "clip" | "split" | "discard" |
-/// "root", "to": [a, b] | "at": s | "t": s } ], "roots": [s...], "truncated" } ] }`
+/// "root", "to": [a, b] | "at": s | "t": s, "root": index into roots } ], "roots": [s...], "truncated" } ] }`
 /// with s the piece's own parameter and N_e = W²·e the numerator that is clipped.
 #[wasm_bindgen]
 pub fn clip_trace(doc: &str, curve: &str, sphere: &str, samples: usize) -> Result<String, Refused> {
@@ -182,7 +182,10 @@ pub fn clip_trace(doc: &str, curve: &str, sphere: &str, samples: usize) -> Resul
                     match k {
                         "clip" => m["to"] = v,
                         "split" => m["at"] = v,
-                        "root" => m["t"] = v,
+                        "root" => {
+                            m["t"] = v;
+                            m["root"] = json!(st.root_index);
+                        }
                         _ => {}
                     }
                     m

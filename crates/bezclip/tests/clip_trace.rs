@@ -78,3 +78,14 @@ fn a_segment_through_a_circle() {
         assert!((got - w).abs() < 1e-9, "{got} vs {w}");
     }
 }
+
+#[test]
+fn a_wide_band_keeps_one_root_per_crossing() {
+    // The band holds ~1e-7 of t around each root while pieces shrink to 1e-14: many
+    // narrow root pieces, one root each.
+    let p = with_roots(&[0.3, 0.7]);
+    let tr = trace_roots(&p, 1e-8, 1e-14, 100_000);
+    assert!(!tr.truncated);
+    assert_eq!(tr.roots.len(), 2, "{:?}", tr.roots);
+    assert!((tr.roots[0] - 0.3).abs() < 1e-6 && (tr.roots[1] - 0.7).abs() < 1e-6, "{:?}", tr.roots);
+}

@@ -90,11 +90,12 @@ export class Fig1View extends BaseView {
     return { step: this.step, steps: s.length, current: cur, roots: this.rootsSoFar(), traceRoots: this.trace?.pieces[0]?.roots ?? [] };
   }
 
+  /** The roots reached by the steps so far (pieces of one root's band count once). */
   private rootsSoFar(): number[] {
-    return this.steps()
-      .slice(0, this.step)
-      .filter((s) => s.action === 'root')
-      .map((s) => s.t!);
+    const roots = this.trace?.pieces[0]?.roots ?? [];
+    const seen = new Set<number>();
+    for (const s of this.steps().slice(0, this.step)) if (s.action === 'root' && s.root !== undefined) seen.add(s.root);
+    return [...seen].sort((a, b) => a - b).map((i) => roots[i]);
   }
 
   queryFrame(): { ms: number; out: Output } {

@@ -51,6 +51,9 @@ pub struct TraceStep {
     pub coeffs: Vec<f64>,
     /// What the step did.
     pub action: TraceAction,
+    /// For a [`TraceAction::Root`] step: the index in [`Trace::roots`] of the
+    /// root it belongs to (pieces of one root's band share it).
+    pub root_index: Option<usize>,
 }
 
 /// The whole replay: every step in order and the roots found.
@@ -65,9 +68,9 @@ pub struct Trace {
 }
 
 /// Replays the clipping of `p` on \[0, 1\] (band `band` >= 0 on the values,
-/// roots to `param_tol` > 0 in t), at most `max_steps` steps. Root pieces
-/// within `param_tol` of the previous root's pieces are that root (its
-/// middle).
+/// roots to `param_tol` > 0 in t), at most `max_steps` steps. A root piece
+/// within `param_tol` of the previous root's pieces, or with |p| <= `band`
+/// halfway between, is that root (reported at the middle of the stretch).
 pub fn trace_roots(p: &Bernstein, band: f64, param_tol: f64, max_steps: usize) -> Trace {
     let param_tol = if param_tol.is_finite() && param_tol > 0.0 { param_tol } else { 1e-12 };
     let mut trace = Trace::default();
@@ -81,7 +84,10 @@ pub fn trace_roots(p: &Bernstein, band: f64, param_tol: f64, max_steps: usize) -
         }
         let coeffs = piece.coeffs().to_vec();
         let width = t1 - t0;
-        let action = if width <= param_tol {
+        // A piece inside the band (every coefficient within it, so the whole
+        // graph) is within tolerance of zero: a root, as is a piece narrower
+        // than the parameter tolerance.
+        let action = if width <= param_tol || piece.coeffs().iter().all(|c| c.abs() <= band) {
             TraceAction::Root { t: 0.5 * (t0 + t1) }
         } else {
             match clip_to_band(piece.coeffs(), band) {
@@ -90,18 +96,23 @@ pub fn trace_roots(p: &Bernstein, band: f64, param_tol: f64, max_steps: usize) -
                 Some((a, b)) => TraceAction::Clip { t0: t0 + a * width, t1: t0 + b * width },
             }
         };
+        let mut root_index = None;
         match action {
             TraceAction::Discard => {}
             TraceAction::Root { t } => match (trace.roots.last_mut(), last_root_piece.as_mut()) {
-                // The band is about one parameter tolerance wide: root pieces that
-                // touch the previous one are the same root.
-                (Some(r), Some(span)) if t0 <= span.1 + param_tol => {
+                // The band holds a stretch of t around each root, which clipping
+                // leaves as several narrow pieces: a root piece that touches the
+                // previous one, or with p inside the band halfway between, is the
+                // same root.
+                (Some(r), Some(span)) if t0 <= span.1 + param_tol || p.eval(0.5 * (span.1 + t0)).abs() <= band => {
                     span.1 = span.1.max(t1);
                     *r = 0.5 * (span.0 + span.1);
+                    root_index = Some(trace.roots.len() - 1);
                 }
                 _ => {
                     trace.roots.push(t);
                     last_root_piece = Some((t0, t1));
+                    root_index = Some(trace.roots.len() - 1);
                 }
             },
             TraceAction::Split { at } => {
@@ -114,7 +125,7 @@ pub fn trace_roots(p: &Bernstein, band: f64, param_tol: f64, max_steps: usize) -
                 stack.push((a, b, piece.restrict(la, lb)));
             }
         }
-        trace.steps.push(TraceStep { t0, t1, coeffs, action });
+        trace.steps.push(TraceStep { t0, t1, coeffs, action, root_index });
     }
     trace
 }
