@@ -13,3 +13,4 @@ for doc in examples/*.json; do
   echo "== bezclip query $doc"
   target/release/bezclip query "$doc" --pretty
 done
+bash scripts/setup_web.sh || echo "setup.sh: the web playground did not build (see above); the CLI is ready"

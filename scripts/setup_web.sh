@@ -36,8 +36,12 @@ echo "== building the native CLI (the browser tests compare with it)"
 cargo build --release --locked -p bezclip-cli
 
 echo "== building the wasm module"
-cargo build --release --locked -p bezclip-wasm --target wasm32-unknown-unknown
-"$WASM_BINDGEN" --target web --out-dir web/src/wasm target/wasm32-unknown-unknown/release/bezclip_wasm.wasm
+# Whole-program optimisation for the module only (smaller and no slower); the
+# native profile is left as it is.
+CARGO_PROFILE_RELEASE_LTO=true CARGO_PROFILE_RELEASE_CODEGEN_UNITS=1 CARGO_PROFILE_RELEASE_DEBUG=0 \
+  cargo build --release --locked -p bezclip-wasm --target wasm32-unknown-unknown
+"$WASM_BINDGEN" --target web --remove-name-section --remove-producers-section \
+  --out-dir web/src/wasm target/wasm32-unknown-unknown/release/bezclip_wasm.wasm
 
 echo "== building the page (npm ci, vite build)"
 cd web

@@ -9,3 +9,4 @@ cargo clippy --workspace --all-targets --locked -- -D warnings
 cargo test --workspace --release --locked
 RUSTDOCFLAGS="-D warnings" cargo doc -p bezclip --no-deps --locked
 cargo bench --workspace --no-run --locked
+bash scripts/test_web.sh

@@ -15,6 +15,10 @@ const TYPES = {
   '.png': 'image/png',
 };
 
+// Cross-origin isolation: the page's clock (performance.now) then has 5 µs
+// resolution instead of 100 µs, for the per-query times it shows.
+const ISOLATION = { 'cross-origin-opener-policy': 'same-origin', 'cross-origin-embedder-policy': 'require-corp' };
+
 export const DIST = resolve(fileURLToPath(new URL('.', import.meta.url)), 'dist');
 
 /** Serves `dir` on 127.0.0.1:`port` (0: any free port); resolves to the server. */
@@ -29,7 +33,7 @@ export function serve(dir = DIST, port = 0) {
     }
     try {
       const body = await readFile(file);
-      res.writeHead(200, { 'content-type': TYPES[extname(file)] ?? 'application/octet-stream', 'cache-control': 'no-store' });
+      res.writeHead(200, { 'content-type': TYPES[extname(file)] ?? 'application/octet-stream', 'cache-control': 'no-store', ...ISOLATION });
       res.end(body);
     } catch {
       res.writeHead(404, { 'content-type': 'text/plain' }).end('not found');

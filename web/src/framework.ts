@@ -147,7 +147,7 @@ export abstract class BaseView implements View {
         if (r.error) rows.push([r.id, `error: ${r.error}`]);
         rows.push([`${r.id} stats`, `${r.stats.subdivisions} subdiv · ${r.stats.clips} clips · ${fmt(r.stats.micros, 4)} µs`]);
       }
-      rows.push(['frame query time', `${this.frameMs.toFixed(3)} ms (all queries, through wasm)`]);
+      rows.push(['frame query time', `${this.frameMs.toFixed(3)} ms (this frame's queries, through wasm)`]);
     }
     table.replaceChildren(
       ...rows.map(([k, v]) => {

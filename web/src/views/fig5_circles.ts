@@ -79,7 +79,7 @@ export class Fig5CirclesView extends BaseView {
     rows.push(['circle quick test', q ? String(q.maybe) : '—']);
     const g = this.result('ellipse-gap');
     rows.push(['ellipse distance', fmt(g?.distance, 10)]);
-    if (g?.closest) rows.push(['ellipse closest', `t = ${fmt(g.closest.a.param?.[0], 8)} ${fmtPt(g.closest.a.point)}`]);
+    if (g?.closest && (g.distance ?? 0) > 0) rows.push(['ellipse closest', `t = ${fmt(g.closest.a.param?.[0], 8)} ${fmtPt(g.closest.a.point)}`]);
     return rows;
   }
 }

@@ -54,11 +54,11 @@ export class Fig5MetaballsView extends BaseView {
     return this.plane.handleScreen();
   }
 
-  /** The field image at quarter resolution, from the core. */
+  /** The field image at half resolution, from the core; the edge F = threshold is smoothed over a pixel. */
   private fieldImage(): ImageData {
     const p = this.plane;
-    const nx = p.width / 4;
-    const ny = p.height / 4;
+    const nx = p.width / 2;
+    const ny = p.height / 2;
     const [x0, y1] = p.toModel(0, 0);
     const [x1, y0] = p.toModel(p.width, p.height);
     const f = core.sampleField(this.doc, 'blobs', x0, y0, x1, y1, nx, ny);
@@ -67,12 +67,15 @@ export class Fig5MetaballsView extends BaseView {
     for (let j = 0; j < ny; j++) {
       for (let i = 0; i < nx; i++) {
         const v = f[j * nx + i];
+        // Local field step between neighbours sets the width of the edge blend.
+        const dv = Math.max(1e-9, Math.abs(v - f[j * nx + Math.min(nx - 1, i + 1)]), Math.abs(v - f[Math.min(ny - 1, j + 1) * nx + i]));
+        const inside = Math.min(1, Math.max(0, 0.5 + (v - t) / (2 * dv)));
+        const glow = Math.min(1, v / (2 * t));
         const k = ((ny - 1 - j) * nx + i) * 4;
-        const inside = v >= t;
-        const a = Math.min(1, v / (2 * t));
-        img.data[k] = inside ? 240 : 250;
-        img.data[k + 1] = inside ? 160 : 250 - 40 * a;
-        img.data[k + 2] = inside ? 60 : 245 - 80 * a;
+        const outR = 250, outG = 250 - 40 * glow, outB = 245 - 80 * glow;
+        img.data[k] = outR + (240 - outR) * inside;
+        img.data[k + 1] = outG + (160 - outG) * inside;
+        img.data[k + 2] = outB + (60 - outB) * inside;
         img.data[k + 3] = 255;
       }
     }
@@ -112,7 +115,7 @@ export class Fig5MetaballsView extends BaseView {
     rows.push(['inside', (r?.inside ?? []).map((iv) => `[${fmt(iv[0], 6)}, ${fmt(iv[1], 6)}]`).join(' ') || 'none']);
     const g = this.result('iso-gap');
     rows.push(['distance', fmt(g?.distance, 10)]);
-    if (g?.closest) rows.push(['nearest', `t = ${fmt(g.closest.a.param?.[0], 8)} ${fmtPt(g.closest.a.point)}`]);
+    if (g?.closest && (g.distance ?? 0) > 0) rows.push(['nearest', `t = ${fmt(g.closest.a.param?.[0], 8)} ${fmtPt(g.closest.a.point)}`]);
     const q = this.result('iso-quick');
     rows.push(['quick test', q ? String(q.maybe) : '—']);
     return rows;

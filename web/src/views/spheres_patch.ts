@@ -40,9 +40,12 @@ export class SpheresPatchView extends BaseView {
       [1, 0.6, 1.5, 1],
       [1, 1, 1, 1],
     ];
+    // The intersection curves come back refined to the tolerance (about 1e5
+    // points at 1e-9 on this patch, 0.3 s); 1e-4 of a size-3 scene keeps a
+    // drag fluid and is still far below a pixel.
     return {
       version: 1,
-      tolerance: 1e-9,
+      tolerance: 1e-4,
       shapes: {
         patch: { type: 'bezier_surface', points, weights },
         ball: { type: 'sphere', center: [0.2, 0.1, 0.4], radius: 0.8 },
@@ -154,9 +157,9 @@ export class SpheresPatchView extends BaseView {
     return g;
   }
 
-  private line(points: number[][], color: number, width = 1): THREE.Line {
+  private line(points: number[][], color: number): THREE.Line {
     const g = new THREE.BufferGeometry().setFromPoints(points.map((p) => new THREE.Vector3(p[0], p[1], p[2])));
-    return new THREE.Line(g, new THREE.LineBasicMaterial({ color, linewidth: width }));
+    return new THREE.Line(g, new THREE.LineBasicMaterial({ color }));
   }
 
   protected draw(): void {
@@ -174,10 +177,18 @@ export class SpheresPatchView extends BaseView {
       m.position.set(c[0], c[1], c[2]);
       m.scale.setScalar(s.radius ?? 0.06);
     }
+    this.dynamic.traverse((o) => {
+      const m = o as THREE.Mesh;
+      m.geometry?.dispose();
+      (m.material as THREE.Material | undefined)?.dispose?.();
+    });
     this.dynamic.clear();
     for (const c of this.result('ball-curves')?.curves ?? []) {
-      const pts = c.closed ? [...c.xyz, c.xyz[0]] : c.xyz;
-      this.dynamic.add(this.line(pts, 0xcc2222, 3));
+      // A thin tube through the exact curve points (WebGL draws lines 1 px wide).
+      if (c.xyz.length < 2) continue;
+      const path = new THREE.CatmullRomCurve3(c.xyz.map((p) => new THREE.Vector3(p[0], p[1], p[2])), c.closed);
+      const tube = new THREE.TubeGeometry(path, Math.min(2000, 4 * c.xyz.length), 0.018, 6, c.closed);
+      this.dynamic.add(new THREE.Mesh(tube, new THREE.MeshBasicMaterial({ color: 0xcc2222 })));
     }
     for (const id of ['ball-depth', 'probe-gap', 'point-gap']) {
       const r = this.result(id);
