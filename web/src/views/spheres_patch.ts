@@ -7,12 +7,21 @@ import { core, Doc, Output } from '../core';
 import { BaseView, fmt, fmtPt, Row } from '../framework';
 
 type Ball = { center: number[]; radius: number };
-const MOVABLE = ['ball', 'probe', 'q'] as const;
+
+/** A thing dragged in 3D: its position in the document, its look. */
+interface Handle3 {
+  name: string;
+  get(): number[];
+  set(p: number[]): void;
+  size(): number;
+  color: number;
+  opacity: number;
+}
 
 export class SpheresPatchView extends BaseView {
   id = 'spheres-patch';
-  title = 'Spheres and a point against a rational bicubic patch';
-  note = 'Drag a ball or the point (orange) in the view plane; drag elsewhere to orbit. Red: the intersection curves of the patch with the big ball; black lines: closest points.';
+  title = 'Spheres against a rational bicubic patch and a space curve';
+  note = 'Drag a ball, the point (orange) or a control point of the space curve (dark) in the view plane; drag elsewhere to orbit. Red: the intersection curves of the patch with the big ball and the crossings of the curve; black lines: closest points.';
   private renderer!: THREE.WebGLRenderer;
   private scene3 = new THREE.Scene();
   private camera = new THREE.PerspectiveCamera(40, 760 / 560, 0.1, 100);
@@ -51,12 +60,15 @@ export class SpheresPatchView extends BaseView {
         ball: { type: 'sphere', center: [0.2, 0.1, 0.4], radius: 0.8 },
         probe: { type: 'sphere', center: [-0.9, 0.8, 1.5], radius: 0.3 },
         q: { type: 'point', at: [0.8, -0.7, 1.2] },
+        wire: { type: 'bezier_curve', points: [[-1.4, -1.0, 1.3], [-0.5, 0.3, 1.9], [0.5, -0.4, -0.3], [1.4, 0.9, 1.2]], weights: [1, 1.3, 0.8, 1] },
       },
       queries: [
         { id: 'ball-curves', op: 'intersect', a: 'patch', b: 'ball' },
         { id: 'ball-depth', op: 'distance', a: 'patch', b: 'ball' },
         { id: 'probe-gap', op: 'distance', a: 'patch', b: 'probe' },
         { id: 'point-gap', op: 'distance', a: 'patch', b: 'q' },
+        { id: 'wire-crossings', op: 'intersect', a: 'wire', b: 'ball' },
+        { id: 'wire-probe', op: 'distance', a: 'wire', b: 'probe' },
       ],
     };
   }
@@ -79,15 +91,7 @@ export class SpheresPatchView extends BaseView {
     sun.position.set(2, -3, 5);
     this.scene3.add(sun);
     this.scene3.add(this.dynamic);
-    for (const name of MOVABLE) {
-      const m = new THREE.Mesh(
-        new THREE.SphereGeometry(1, 32, 16),
-        new THREE.MeshStandardMaterial({ color: name === 'q' ? 0xe07000 : name === 'ball' ? 0x3a9a6a : 0x5577cc, transparent: true, opacity: name === 'q' ? 1 : 0.45 }),
-      );
-      m.userData.name = name;
-      this.handlesMeshes[name] = m;
-      this.scene3.add(m);
-    }
+    this.syncHandles();
     const el = this.renderer.domElement;
     const ray = new THREE.Raycaster();
     const ndc = (e: PointerEvent) => {
@@ -116,9 +120,7 @@ export class SpheresPatchView extends BaseView {
       const p = new THREE.Vector3();
       if (!ray.ray.intersectPlane(this.dragPlane, p)) return;
       const v = [p.x, p.y, p.z].map((c) => Math.round(c * 1e4) / 1e4);
-      const s = this.doc.shapes[this.dragging] as unknown as Record<string, number[]>;
-      if (this.dragging === 'q') s.at = v;
-      else s.center = v;
+      this.handles().find((h) => h.name === this.dragging)?.set(v);
       this.update();
     });
     const up = () => {
@@ -170,19 +172,23 @@ export class SpheresPatchView extends BaseView {
       this.surfaceMesh = new THREE.Mesh(this.surfaceGeometry(), new THREE.MeshStandardMaterial({ color: 0x8fb3d9, side: THREE.DoubleSide, roughness: 0.7 }));
       this.scene3.add(this.surfaceMesh);
     }
-    for (const name of MOVABLE) {
-      const s = this.doc.shapes[name] as unknown as { center?: number[]; at?: number[]; radius?: number };
-      const c = s.center ?? s.at!;
-      const m = this.handlesMeshes[name];
-      m.position.set(c[0], c[1], c[2]);
-      m.scale.setScalar(s.radius ?? 0.06);
-    }
+    this.syncHandles();
+    const wire = core.sampleCurve(this.doc, 'wire', 200);
+    const wirePts: number[][] = [];
+    for (let i = 0; i < wire.length; i += 3) wirePts.push([wire[i], wire[i + 1], wire[i + 2]]);
     this.dynamic.traverse((o) => {
       const m = o as THREE.Mesh;
       m.geometry?.dispose();
       (m.material as THREE.Material | undefined)?.dispose?.();
     });
     this.dynamic.clear();
+    this.dynamic.add(this.line(wirePts, 0x1d4e89));
+    this.dynamic.add(this.line((this.doc.shapes.wire as unknown as { points: number[][] }).points, 0x99aaaa));
+    for (const pt of this.result('wire-crossings')?.points ?? []) {
+      const dot = new THREE.Mesh(new THREE.SphereGeometry(0.05, 12, 8), new THREE.MeshBasicMaterial({ color: 0xcc2222 }));
+      dot.position.set(pt.point[0], pt.point[1], pt.point[2]);
+      this.dynamic.add(dot);
+    }
     for (const c of this.result('ball-curves')?.curves ?? []) {
       // A thin tube through the exact curve points (WebGL draws lines 1 px wide).
       if (c.xyz.length < 2) continue;
@@ -190,7 +196,7 @@ export class SpheresPatchView extends BaseView {
       const tube = new THREE.TubeGeometry(path, Math.min(2000, 4 * c.xyz.length), 0.018, 6, c.closed);
       this.dynamic.add(new THREE.Mesh(tube, new THREE.MeshBasicMaterial({ color: 0xcc2222 })));
     }
-    for (const id of ['ball-depth', 'probe-gap', 'point-gap']) {
+    for (const id of ['ball-depth', 'probe-gap', 'point-gap', 'wire-probe']) {
       const r = this.result(id);
       if (r?.closest) {
         this.dynamic.add(this.line([r.closest.a.point, r.closest.b.point], 0x111111));
@@ -206,11 +212,67 @@ export class SpheresPatchView extends BaseView {
     this.renderer?.render(this.scene3, this.camera);
   }
 
+  /** Everything draggable: the balls, the point, the space curve's control points. */
+  private handles(): Handle3[] {
+    const ball = (name: string, color: number): Handle3 => ({
+      name: `${name}.center`,
+      get: () => (this.doc.shapes[name] as unknown as Ball).center,
+      set: (p) => {
+        (this.doc.shapes[name] as unknown as Ball).center = p;
+      },
+      size: () => (this.doc.shapes[name] as unknown as Ball).radius,
+      color,
+      opacity: 0.45,
+    });
+    const wire = () => (this.doc.shapes.wire as unknown as { points: number[][] }).points;
+    return [
+      ball('ball', 0x3a9a6a),
+      ball('probe', 0x5577cc),
+      {
+        name: 'q.at',
+        get: () => (this.doc.shapes.q as unknown as { at: number[] }).at,
+        set: (p) => {
+          (this.doc.shapes.q as unknown as { at: number[] }).at = p;
+        },
+        size: () => 0.06,
+        color: 0xe07000,
+        opacity: 1,
+      },
+      ...wire().map((_, i) => ({
+        name: `wire.points[${i}]`,
+        get: () => wire()[i],
+        set: (p: number[]) => {
+          wire()[i] = p;
+        },
+        size: () => 0.06,
+        color: 0x334455,
+        opacity: 1,
+      })),
+    ];
+  }
+
+  /** One mesh per handle, at its place (made on first use). */
+  private syncHandles(): void {
+    for (const h of this.handles()) {
+      let m = this.handlesMeshes[h.name];
+      if (!m) {
+        m = new THREE.Mesh(new THREE.SphereGeometry(1, 32, 16), new THREE.MeshStandardMaterial({ color: h.color, transparent: h.opacity < 1, opacity: h.opacity }));
+        m.userData.name = h.name;
+        this.handlesMeshes[h.name] = m;
+        this.scene3.add(m);
+      }
+      const c = h.get();
+      m.position.set(c[0], c[1], c[2]);
+      m.scale.setScalar(h.size());
+    }
+  }
+
   handleScreen() {
     const r = this.renderer.domElement.getBoundingClientRect();
-    return MOVABLE.map((name) => {
-      const p = this.handlesMeshes[name].position.clone().project(this.camera);
-      return { name: `${name}.${name === 'q' ? 'at' : 'center'}`, x: r.left + ((p.x + 1) / 2) * r.width, y: r.top + ((1 - p.y) / 2) * r.height };
+    return this.handles().map((h) => {
+      const c = h.get();
+      const p = new THREE.Vector3(c[0], c[1], c[2]).project(this.camera);
+      return { name: h.name, x: r.left + ((p.x + 1) / 2) * r.width, y: r.top + ((1 - p.y) / 2) * r.height };
     });
   }
 
@@ -226,6 +288,12 @@ export class SpheresPatchView extends BaseView {
     const q = this.result('point-gap');
     rows.push(['point: distance', fmt(q?.distance, 10)]);
     if (q?.closest) rows.push(['point: closest (u, v)', `${fmtPt(q.closest.a.param)} ${fmtPt(q.closest.a.point)}`]);
+    const w = this.result('wire-crossings');
+    rows.push(['curve × ball: crossings', (w?.points ?? []).map((p) => fmt(p.param?.[0], 8)).join(', ') || 'none']);
+    rows.push(['curve × ball: inside', (w?.inside ?? []).map((iv) => `[${fmt(iv[0], 6)}, ${fmt(iv[1], 6)}]`).join(' ') || 'none']);
+    const wp = this.result('wire-probe');
+    rows.push(['curve × probe: distance', fmt(wp?.distance, 10)]);
+    if (wp?.closest && (wp.distance ?? 0) > 0) rows.push(['curve × probe: closest t', fmt(wp.closest.a.param?.[0], 8)]);
     return rows;
   }
 }
