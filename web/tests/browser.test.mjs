@@ -274,21 +274,24 @@ test('speed: query work per frame of each figure-5 view, in the browser and nati
   const rows = [];
   for (const id of FIG5) {
     const { page, context } = await open(id);
-    const { ms, out } = await page.evaluate(() => {
+    const { ms, out, wasmMicros } = await page.evaluate(() => {
       const v = window.playground.view();
       for (let i = 0; i < 50; i++) v.queryFrame();
       const n = 500;
       let out = null;
       const t0 = performance.now();
       for (let i = 0; i < n; i++) out = v.queryFrame().out;
-      return { ms: (performance.now() - t0) / n, out };
+      const ms = (performance.now() - t0) / n;
+      // The queries alone, timed inside the module as the command times them (median of 101).
+      const rep = window.playground.core.runRepeat(v.scene(), 101);
+      return { ms, out, wasmMicros: rep.results.reduce((s, r) => s + r.stats.micros, 0) };
     });
     const scene = await page.evaluate(() => window.playground.view().scene());
     const nat = native(scene, ['--repeat', '101']);
     // The timed frames answer what the native command answers.
     assertClose(strip(out), strip(nat), 1e-9);
     const nativeMicros = nat.results.reduce((s, r) => s + r.stats.micros, 0);
-    rows.push({ view: id, queries: out.results.length, browser_ms_per_frame: ms, native_us_sum_of_medians: nativeMicros });
+    rows.push({ view: id, queries: out.results.length, browser_ms_per_frame: ms, wasm_us_sum_of_medians: wasmMicros, native_us_sum_of_medians: nativeMicros });
     await context.close();
   }
   const wasm = readdirSync(join(DIST, 'assets')).filter((f) => f.endsWith('.wasm'));
@@ -296,8 +299,9 @@ test('speed: query work per frame of each figure-5 view, in the browser and nati
   const size = (fs) => fs.reduce((s, f) => s + statSync(join(DIST, 'assets', f)).size, 0);
   const report = { frames: rows, wasm_bytes: size(wasm), js_bytes: size(js) };
   writeFileSync(join(OUT, 'bench.json'), JSON.stringify(report, null, 2) + '\n');
-  console.log('view | queries | browser ms / frame | native µs (sum of medians)');
-  for (const r of rows) console.log(`${r.view} | ${r.queries} | ${r.browser_ms_per_frame.toFixed(4)} | ${r.native_us_sum_of_medians.toFixed(1)}`);
+  console.log('| view | queries | browser ms / frame | wasm µs (sum of query medians) | native µs (sum of query medians) |');
+  for (const r of rows)
+    console.log(`| ${r.view} | ${r.queries} | ${r.browser_ms_per_frame.toFixed(3)} | ${r.wasm_us_sum_of_medians.toFixed(0)} | ${r.native_us_sum_of_medians.toFixed(1)} |`);
   console.log(`wasm module ${report.wasm_bytes} bytes, page JS ${report.js_bytes} bytes`);
   // The speed itself is recorded in BENCHMARKS.md, not asserted here.
 });
