@@ -2,7 +2,7 @@
 // iso-contour, inside intervals, the gap. The field picture is the core's
 // field sampled on a grid (for the eye only); the answers are exact.
 import { core, Doc, Output } from '../core';
-import { BaseView, controlHandles, fmt, fmtPt, Handle, Plane2D, pointHandle, Row } from '../framework';
+import { BaseView, controlHandles, fmt, fmtPt, Handle, Plane2D, Row } from '../framework';
 import example from '../../../examples/fig5_metaballs_cubic.json';
 
 type Balls = { balls: { center: number[]; radius: number; strength?: number }[]; threshold?: number };
@@ -35,7 +35,6 @@ export class Fig5MetaballsView extends BaseView {
 
   protected build(stage: HTMLElement): void {
     this.plane = new Plane2D(stage, 760, 560, { x0: -3.6, y0: -2.6, x1: 3.8, y1: 3.2 }, () => this.handles(), () => this.update());
-    void pointHandle;
   }
 
   protected buildControls(el: HTMLElement): void {
