@@ -237,6 +237,45 @@ mod tests {
     }
 
     #[test]
+    fn field_samples_are_the_format_field() {
+        let doc = r#"{ "version": 1, "shapes": {
+            "m": { "type": "metaballs", "balls": [ { "center": [0, 0], "radius": 2, "strength": 1.5 } ] },
+            "p": { "type": "point", "at": [0, 0] } }, "queries": [] }"#;
+        // FORMAT.md: q · Σ d_k B_k³(s), s = r²/R², d = (1, 5/27, 0, 0): q·((1-s)³ + 3·(5/27)·s·(1-s)²).
+        let f = |x: f64, y: f64| {
+            let s: f64 = (x * x + y * y) / 4.0;
+            if s > 1.0 {
+                0.0
+            } else {
+                1.5 * ((1.0 - s).powi(3) + 3.0 * (5.0 / 27.0) * s * (1.0 - s).powi(2))
+            }
+        };
+        let v = sample_field(doc, "m", -3.0, -1.0, 3.0, 1.0, 6, 2).unwrap();
+        assert_eq!(v.len(), 12);
+        for j in 0..2 {
+            for i in 0..6 {
+                let (x, y) = (-3.0 + (i as f64 + 0.5), -1.0 + (j as f64 + 0.5));
+                assert!((v[j * 6 + i] - f(x, y)).abs() < 1e-14, "({x}, {y}): {} vs {}", v[j * 6 + i], f(x, y));
+            }
+        }
+        assert!(sample_field(doc, "p", 0.0, 0.0, 1.0, 1.0, 2, 2).is_err());
+    }
+
+    #[test]
+    fn surface_samples_start_at_the_corners() {
+        let doc = r#"{ "version": 1, "shapes": { "s": { "type": "bezier_surface",
+            "points": [ [[0, 0, 0], [0, 1, 1]], [[1, 0, 2], [1, 1, 3]] ], "weights": [[1, 2], [3, 1]] } }, "queries": [] }"#;
+        let v = sample_surface(doc, "s", 4).unwrap();
+        assert_eq!(v.len(), 3 * 25);
+        // Corners (u, v) = (0, 0), (0, 1), (1, 0), (1, 1) are control points, whatever the weights.
+        let at = |k: usize| [v[3 * k], v[3 * k + 1], v[3 * k + 2]];
+        assert_eq!(at(0), [0.0, 0.0, 0.0]);
+        assert_eq!(at(4), [0.0, 1.0, 1.0]);
+        assert_eq!(at(20), [1.0, 0.0, 2.0]);
+        assert_eq!(at(24), [1.0, 1.0, 3.0]);
+    }
+
+    #[test]
     fn trace_roots_are_the_crossings() {
         let t: Value = serde_json::from_str(&clip_trace(DOC, "c", "s", 8).unwrap()).unwrap();
         let roots = t["pieces"][0]["roots"].as_array().unwrap();
