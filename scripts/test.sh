@@ -10,3 +10,4 @@ cargo test --workspace --release --locked
 RUSTDOCFLAGS="-D warnings" cargo doc -p bezclip --no-deps --locked
 cargo bench --workspace --no-run --locked
 bash scripts/test_python.sh
+bash scripts/test_web.sh

@@ -49,6 +49,7 @@
 
 pub mod bivariate;
 pub mod hull;
+pub mod trace;
 
 use crate::bernstein::{
     coeff_bounds, eval_coeffs, eval_coeffs_with_derivative, restrict_in_place, restrict_pair_in_place, split_in_place, Bernstein, Coeffs,
