@@ -507,8 +507,8 @@ fn surfaces_without_patches_never_reach_a_kernel() {
         "queries": []
     }));
     d.shapes.insert("empty".into(), bezclip::shape::Shape::Surface(bezclip::surface::Surface { patches: Vec::new() }));
-    d.queries.push(QuerySpec { id: "x".into(), op: Op::Distance, a: "empty".into(), b: "p".into() });
-    d.queries.push(QuerySpec { id: "y".into(), op: Op::Distance, a: "b".into(), b: "p".into() });
+    d.queries.push(QuerySpec { id: "x".into(), op: Op::Distance, a: "empty".into(), b: "p".into(), all: false });
+    d.queries.push(QuerySpec { id: "y".into(), op: Op::Distance, a: "b".into(), b: "p".into(), all: false });
     let out = run(&d);
     assert!(out["results"][0]["error"].is_string(), "{out}");
     // The bilinear patch z = u·v (x = u, y = v) is 1 from (0, 0, 1) at its corner (0, 0).
@@ -705,7 +705,7 @@ fn extrema_result_fields() {
 #[test]
 fn a_missing_shape_in_a_hand_made_document_is_an_error_result() {
     let mut d = good(&json!({ "version": 1, "shapes": { "c": quad2d() }, "queries": [] }));
-    d.queries.push(QuerySpec { id: "x".into(), op: Op::Distance, a: "c".into(), b: "nope".into() });
+    d.queries.push(QuerySpec { id: "x".into(), op: Op::Distance, a: "c".into(), b: "nope".into(), all: false });
     let out = run(&d);
     let r = &out["results"][0];
     assert_eq!(r["id"], "x");

@@ -143,6 +143,9 @@ pub struct QuerySpec {
     pub a: String,
     /// Name of shape `b`.
     pub b: String,
+    /// `raycast` only: the query's `"all": true` asks for every hit, sorted
+    /// by distance (result field `hits`), not only the first.
+    pub all: bool,
 }
 
 /// A checked document: everything in it is valid and every query is on a
@@ -312,7 +315,21 @@ fn check_query(
     };
     let a = shape_ref("a");
     let b = shape_ref("b");
-    let (id, op, a, b) = (id?, op?, a?, b?);
+    let all = match obj.get("all") {
+        None | Some(Value::Null) => Some(false),
+        Some(Value::Bool(x)) => match op {
+            Some(Op::Raycast) | None => Some(*x),
+            Some(other) => {
+                ck.report(join(place, "all"), format!("only raycast takes \"all\" (this query is {})", other.as_str()));
+                None
+            }
+        },
+        Some(v) => {
+            ck.report(join(place, "all"), format!("must be true or false (got {})", got(v)));
+            None
+        }
+    };
+    let (id, op, a, b, all) = (id?, op?, a?, b?, all?);
     let (pa, pb) = (&valid[&a], &valid[&b]);
     if pa.dim != pb.dim {
         ck.report(
@@ -342,7 +359,7 @@ fn check_query(
         );
         return None;
     }
-    Some(QuerySpec { id: id.to_string(), op, a, b })
+    Some(QuerySpec { id: id.to_string(), op, a, b, all })
 }
 
 /// [`dispatch::supports`], a panic counting as "no".
@@ -392,6 +409,7 @@ fn run_one(doc: &Document, q: &QuerySpec, opts: &QueryOptions, repeat: usize) ->
         m.insert("stats".into(), stats_json(&stats, 0.0));
         return Value::Object(m);
     }
+    let opts = &opts.with_all_hits(q.all);
     let mut times = Vec::with_capacity(repeat);
     let mut outcome = None;
     for _ in 0..repeat {

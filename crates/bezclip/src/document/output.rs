@@ -132,8 +132,28 @@ impl Writer {
             Answer::Touches(TouchesResult { maybe }) => {
                 m.insert("maybe".into(), Value::Bool(*maybe));
             }
-            // Answer variants added later (first_contact, raycast) need a
-            // branch here; until then they are reported as errors.
+            Answer::Raycast(r) => {
+                m.insert("hit".into(), Value::Bool(r.first.is_some()));
+                if let Some(h) = &r.first {
+                    m.insert("distance".into(), self.distance(h.distance, "distance"));
+                    m.insert("at".into(), self.place(&h.at, "at"));
+                }
+                if let Some(all) = &r.all {
+                    let hs = all
+                        .iter()
+                        .enumerate()
+                        .map(|(i, h)| {
+                            let mut o = Map::new();
+                            o.insert("distance".into(), self.distance(h.distance, &format!("hits[{i}].distance")));
+                            o.insert("at".into(), self.place(&h.at, &format!("hits[{i}].at")));
+                            Value::Object(o)
+                        })
+                        .collect();
+                    m.insert("hits".into(), Value::Array(hs));
+                }
+            }
+            // Answer variants added later (first_contact) need a branch
+            // here; until then they are reported as errors.
             #[allow(unreachable_patterns)]
             _ => self.flag("an answer kind the document writer does not know yet"),
         }

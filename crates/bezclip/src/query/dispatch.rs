@@ -60,6 +60,8 @@ pub enum Answer {
     Extrema(ExtremaResult),
     /// Of `touches`.
     Touches(TouchesResult),
+    /// Of `raycast`.
+    Raycast(raycast::RaycastResult),
 }
 
 /// True when a kernel exists for `op` on (a, b); the document checker uses
@@ -143,6 +145,7 @@ fn route(op: Op, a: &Shape, b: &Shape, opts: &QueryOptions, stats: &mut QuerySta
         (Op::Distance, S::Curve(c), S::Metaballs(m)) => {
             go!(Distance, distance_curve_metaballs::distance_curve_metaballs(c, m, opts, stats))
         }
+        (Op::Raycast, S::Ray(r), t) if raycast::supports_target(t) => go!(Raycast, raycast::raycast(r, t, opts, stats)),
         _ => {}
     }
     Err(QueryError::Unsupported { op: op.as_str().into(), a: a.type_name().into(), b: b.type_name().into() })

@@ -6,7 +6,7 @@
 //! [`crate::clip`]. [`dispatch`] routes a FORMAT.md query to its kernel and
 //! answers [`QueryError::Unsupported`] for pairs without one.
 //!
-//! Kinds: [`distance`], [`intersection`], [`extrema`], [`touches`].
+//! Kinds: [`distance`], [`intersection`], [`extrema`], [`touches`], [`raycast`].
 //! Adding a pair: the kernel file, its `mod` line, a branch in [`dispatch`],
 //! tests against an independent reference, a bench row.
 
@@ -16,6 +16,7 @@ pub mod distance;
 pub mod extrema;
 pub mod intersection;
 pub mod linear;
+pub mod raycast;
 pub mod touches;
 
 use crate::clip::{SolveError, SolveStats};
@@ -27,18 +28,27 @@ pub struct QueryOptions {
     /// Absolute geometric tolerance in model units (> 0): every reported
     /// distance, time and point is within it of the true value.
     pub tolerance: f64,
+    /// `raycast`: report every hit sorted by distance (FORMAT.md query field
+    /// `"all": true`), not only the first. Other operations ignore it.
+    pub all_hits: bool,
 }
 
 impl QueryOptions {
     /// Options with this tolerance.
     pub fn with_tolerance(tolerance: f64) -> Self {
-        Self { tolerance }
+        Self { tolerance, all_hits: false }
+    }
+
+    /// The same options, asking `raycast` for every hit (or only the first).
+    pub fn with_all_hits(mut self, all: bool) -> Self {
+        self.all_hits = all;
+        self
     }
 }
 
 impl Default for QueryOptions {
     fn default() -> Self {
-        Self { tolerance: 1e-9 }
+        Self::with_tolerance(1e-9)
     }
 }
 

@@ -1,0 +1,502 @@
+//! A ray against rational Bézier patches and many-patch models: the Bézier
+//! clipping of Nishita, Sederberg and Kakimoto 1990.
+//!
+//! # The ray as two planes
+//! With unit direction D, pick unit n₁, n₂ with n₁ ⊥ n₂ ⊥ D. The ray is the
+//! line where both planes n_k·(x - O) = 0 meet. On a patch S = X/W
+//! (homogeneous numerators X_c, weight W, equation 10), the signed
+//! distances to the planes are d_k/W with
+//!
+//! ```text
+//! d_k(u, v) = Σ_c n_k,c X_c(u, v) - (n_k·O) W(u, v)   (one Bernstein2 each: the
+//!             control points projected onto the planes, weights multiplying)
+//! ```
+//!
+//! so the hits are the common zeros of d₁ and d₂ in \[0, 1\]², kept where the
+//! ray parameter D·(S - O) is >= 0.
+//!
+//! # Clipping
+//! A cell (a sub-box with d₁, d₂ restricted to it) is dropped when d₁ or
+//! d₂ is one-signed beyond its value tolerance. Otherwise u is clipped: with
+//! J the mean Jacobian of (d₁, d₂) on the cell, the combination
+//! e_u = ∂_v d₂·d₁ - ∂_v d₁·d₂ hardly depends on v (Nishita's line L_u in
+//! the (d₁, d₂) plane), and the hull of its net projected along v, together
+//! with those of d₁ and d₂, gives the u-interval
+//! ([`clip_envelope`]); then v likewise with e_v. A round that removes
+//! under [`MIN_CLIP_REDUCTION`] of both sides splits the cell across its
+//! larger side (in units of the parameter tolerance). A cell narrower than
+//! the parameter tolerance, or on which d₁ and d₂ are both within their
+//! tolerances everywhere (the noise floor), is a candidate, polished by
+//! Newton's method on (d₁, d₂).
+//!
+//! # Touching rays
+//! Candidates whose cells touch form one component: one hit. It is a
+//! crossing when Newton settled every member at the same point and the ray
+//! meets the surface at an angle (|N·D| > [`GRAZING_COS`]); otherwise (a
+//! double zero, where the zero curves of d₁ and d₂ touch) it is reported
+//! once with `tangent: true`.
+//!
+//! # Tolerances
+//! Parameters to tol / (net speed) per direction ([`net_speeds`]); values
+//! |d_k| <= tol·min W plus the formation roundoff. A ray lying in the plane
+//! of a flat patch (d₁ or d₂ vanishing on it) meets it along segments:
+//! their ends are the ray's meetings with the patch's edge curves (the
+//! curve–line kernel), reported with `tangent: true`, and the origin when
+//! it lies on the patch.
+//!
+//! # Many patches
+//! [`PreparedSurface`] keeps each patch's numerators and a BVH of the
+//! control-net boxes ([`super::bvh`]); the patches are visited nearest box
+//! first, and a first-hit query skips boxes beyond the best hit.
+//!
+//! Reference: T. Nishita, T. W. Sederberg, M. Kakimoto, "Ray tracing
+//! trimmed rational surface patches", SIGGRAPH 1990, doi:10.1145/97880.97916.
+
+use super::bvh::Bvh;
+use super::{finish_hits, inverse_direction, RayHit, UnitRay, MERGE_TOLERANCES};
+use crate::bernstein::bivariate::Bernstein2;
+use crate::clip::bivariate::{clip_envelope, PARAM_TOL_FLOOR};
+use crate::clip::{SolveError, MIN_CLIP_REDUCTION, ROUNDOFF_ULPS};
+use crate::curve::Curve;
+use crate::math::{self, Vec3};
+use crate::query::distance::distance_surface_point::closest_points_surface_point;
+use crate::query::intersection::intersection_curve_line::intersection_curve_line;
+use crate::query::{Place, QueryError, QueryOptions, QueryStats};
+use crate::shape::Line;
+use crate::surface::{net_speeds, Surface, SurfacePatch};
+
+/// Most cells one patch may examine for one ray. A simple hit takes a few
+/// rounds of clipping; a touching a few dozen cells; 2^12 bounds the work
+/// on pathological input (a ray along a curve of zeros) and ends in a
+/// [`SolveError::TooManyPieces`].
+pub const MAX_RAY_CELLS: usize = 1 << 12;
+
+/// Newton steps polishing a candidate (quadratic convergence from a cell
+/// of the parameter tolerance needs one or two; 2^3 leaves room).
+pub const RAY_POLISH_STEPS: usize = 1 << 3;
+
+/// A hit where |N·D| <= this (N the unit normal, D the ray direction) is a
+/// touching: the ray is tangent to the surface to about the square root of
+/// double precision, where a crossing and a touching cannot be told apart.
+pub const GRAZING_COS: f64 = 1e-7;
+
+/// The roundoff with which d_k's coefficients are formed, in ulps of
+/// max Σ_c |X_c| + |n_k·O|·max W, per unit of degree.
+const FORMATION_ULPS: f64 = 4.0;
+
+/// One patch, ready for rays: numerators and weight at common degrees.
+#[derive(Clone, Debug)]
+pub struct PreparedPatch {
+    patch: SurfacePatch,
+    m: usize,
+    n: usize,
+    x: [Vec<f64>; 3],
+    w: Vec<f64>,
+    /// Parameter tolerance per unit of geometric tolerance: 1/(net speed).
+    inv_speed: [f64; 2],
+    min_w: f64,
+    max_w: f64,
+    max_x: f64,
+    lo: Vec3,
+    hi: Vec3,
+}
+
+impl PreparedPatch {
+    /// Prepares one patch of a surface.
+    pub fn new(patch: &SurfacePatch) -> Self {
+        let b = &patch.bezier;
+        let (m, n) = (b.degree_u(), b.degree_v());
+        let w2 = if b.weight().degree_u() == m && b.weight().degree_v() == n { b.weight().clone() } else { b.weight().elevate_to(m, n) };
+        let xs = b.numerators();
+        let x = [xs[0].coeffs().to_vec(), xs[1].coeffs().to_vec(), xs[2].coeffs().to_vec()];
+        let w = w2.coeffs().to_vec();
+        let (min_w, max_w) = crate::bernstein::coeff_bounds(&w);
+        let max_x = (0..w.len()).map(|k| x[0][k].abs() + x[1][k].abs() + x[2][k].abs()).fold(0.0, f64::max);
+        let (su, sv) = net_speeds(b);
+        let inv = |s: f64| if s > 0.0 { 1.0 / s } else { 1.0 };
+        let (lo, hi) = b.control_box();
+        Self { patch: patch.clone(), m, n, x, w, inv_speed: [inv(su), inv(sv)], min_w, max_w, max_x, lo, hi }
+    }
+
+    /// The control-net box.
+    pub fn control_box(&self) -> (Vec3, Vec3) {
+        (self.lo, self.hi)
+    }
+
+    /// d_k = Σ_c n_c X_c - (n·O) W and its value tolerance.
+    fn plane_function(&self, normal: &Vec3, origin: &Vec3, tol: f64) -> (Bernstein2, f64) {
+        let off = math::dot(normal, origin);
+        let c: Vec<f64> = (0..self.w.len())
+            .map(|k| normal[0] * self.x[0][k] + normal[1] * self.x[1][k] + normal[2] * self.x[2][k] - off * self.w[k])
+            .collect();
+        let roundoff = FORMATION_ULPS * f64::EPSILON * (self.m + self.n + 2) as f64 * (self.max_x + off.abs() * self.max_w);
+        (Bernstein2::new(self.m, self.n, c), tol * self.min_w + roundoff)
+    }
+
+    /// Every hit of the ray on this patch (distance not yet filtered).
+    pub fn hits(
+        &self,
+        ray: &UnitRay,
+        frame: &[Vec3; 2],
+        tol: f64,
+        stats: &mut QueryStats,
+        out: &mut Vec<RayHit>,
+    ) -> Result<(), QueryError> {
+        let (d1, t1) = self.plane_function(&frame[0], &ray.origin, tol);
+        let (d2, t2) = self.plane_function(&frame[1], &ray.origin, tol);
+        let vanish = |d: &Bernstein2, t: f64| d.max_abs() <= t;
+        if vanish(&d1, t1) || vanish(&d2, t2) {
+            return self.in_plane_hits(ray, tol, stats, out);
+        }
+        let ptol = [(tol * self.inv_speed[0]).max(PARAM_TOL_FLOOR), (tol * self.inv_speed[1]).max(PARAM_TOL_FLOOR)];
+        let candidates = clip_cells(d1.clone(), d2.clone(), [t1, t2], ptol, stats)?;
+        if candidates.is_empty() {
+            return Ok(());
+        }
+        let polished: Vec<Polished> = candidates.iter().map(|c| polish(&d1, &d2, c, ptol, stats)).collect();
+        for comp in components(&candidates, ptol) {
+            let best = comp
+                .iter()
+                .copied()
+                .min_by(|&a, &b| {
+                    (!polished[a].settled).cmp(&!polished[b].settled).then(polished[a].residual.total_cmp(&polished[b].residual))
+                })
+                .expect("a component has members");
+            let p = &polished[best];
+            let same = comp.iter().all(|&k| {
+                polished[k].settled && (polished[k].u - p.u).abs() <= 2.0 * ptol[0] && (polished[k].v - p.v).abs() <= 2.0 * ptol[1]
+            });
+            let point = self.patch.bezier.eval(p.u, p.v);
+            let normal = self.normal_at(p.u, p.v);
+            let grazing = math::dot(&normal, &ray.direction).abs() <= GRAZING_COS;
+            let tangent = !(same && !grazing);
+            let mut at = Place::at(point);
+            let [su, sv] = self.patch.to_surface_params(p.u, p.v);
+            at.param = smallvec::smallvec![su, sv];
+            at.tangent = Some(tangent);
+            out.push(RayHit { distance: ray.param_of(&point), at, normal });
+        }
+        Ok(())
+    }
+
+    /// Unit S_u × S_v at (u, v); at a degenerate point (a pole) it is taken
+    /// a little toward the patch center.
+    fn normal_at(&self, u: f64, v: f64) -> Vec3 {
+        let b = &self.patch.bezier;
+        for k in 0..4 {
+            let h = [0.0, 1e-9, 1e-6, 1e-3][k];
+            let (uu, vv) = (u + h * (0.5 - u), v + h * (0.5 - v));
+            let (pu, pv) = b.partials(uu, vv);
+            let n = math::cross(&pu, &pv);
+            let len = math::norm(&n);
+            if len > 1e-12 * (math::norm(&pu) * math::norm(&pv)).max(f64::MIN_POSITIVE) && len > 0.0 {
+                return math::scale(&n, 1.0 / len);
+            }
+        }
+        [0.0; 3]
+    }
+
+    /// The ray lies in the plane of a flat patch: the ends of the segments
+    /// where it runs over the patch (edge crossings and the origin).
+    fn in_plane_hits(&self, ray: &UnitRay, tol: f64, stats: &mut QueryStats, out: &mut Vec<RayHit>) -> Result<(), QueryError> {
+        let b = &self.patch.bezier;
+        let opts = QueryOptions::with_tolerance(tol);
+        let line = Line { origin: ray.origin, direction: ray.direction };
+        let normal = self.normal_at(0.5, 0.5);
+        let edges = [(b.iso_v(0.0), 0), (b.iso_v(1.0), 1), (b.iso_u(0.0), 2), (b.iso_u(1.0), 3)];
+        for (curve, side) in edges {
+            let r = intersection_curve_line(&Curve::from_bezier(curve), &line, &opts, stats)?;
+            for p in r.points {
+                let s = p.param[0];
+                let (u, v) = match side {
+                    0 => (s, 0.0),
+                    1 => (s, 1.0),
+                    2 => (0.0, s),
+                    _ => (1.0, s),
+                };
+                let mut at = Place::at(p.point);
+                let [su, sv] = self.patch.to_surface_params(u, v);
+                at.param = smallvec::smallvec![su, sv];
+                at.tangent = Some(true);
+                out.push(RayHit { distance: ray.param_of(&p.point), at, normal });
+            }
+        }
+        let surf = Surface { patches: vec![self.patch.clone()] };
+        let c = closest_points_surface_point(&surf, &ray.origin, &opts, stats)?;
+        if c.distance <= tol {
+            let mut at = c.places[0].clone();
+            at.tangent = Some(true);
+            out.push(RayHit { distance: 0.0, at, normal });
+        }
+        Ok(())
+    }
+}
+
+/// A cell of the clipping: d₁, d₂ restricted to \[u0, u1\] × \[v0, v1\].
+struct Cell {
+    d1: Bernstein2,
+    d2: Bernstein2,
+    u: [f64; 2],
+    v: [f64; 2],
+}
+
+/// A converged cell.
+#[derive(Clone, Copy, Debug)]
+struct Candidate {
+    u: [f64; 2],
+    v: [f64; 2],
+}
+
+/// Roundoff of a cell's own coefficients.
+fn cell_roundoff(d: &Bernstein2) -> f64 {
+    ROUNDOFF_ULPS * f64::EPSILON * (d.degree_u() + d.degree_v() + 2) as f64 * d.max_abs()
+}
+
+/// The local interval (in u or in v) where the hull of `f`'s net projected
+/// along the other direction meets the band |y| <= t.
+fn clip_one(f: &Bernstein2, t: f64, in_u: bool) -> Option<(f64, f64)> {
+    let (lo, hi) = if in_u { f.u_envelope() } else { f.v_envelope() };
+    clip_envelope(&lo, &hi, t)
+}
+
+/// The local interval where d₁, d₂ and e = a·d₁ + b·d₂ may all vanish.
+fn clip_dir(cell: &Cell, tols: [f64; 2], in_u: bool, a: f64, b: f64) -> Option<(f64, f64)> {
+    let (l1, h1) = clip_one(&cell.d1, tols[0], in_u)?;
+    let (l2, h2) = clip_one(&cell.d2, tols[1], in_u)?;
+    let (mut l, mut h) = (l1.max(l2), h1.min(h2));
+    if a.is_finite() && b.is_finite() && (a != 0.0 || b != 0.0) {
+        let e = Bernstein2::combine(a, &cell.d1, b, &cell.d2);
+        let t = tols[0] * a.abs() + tols[1] * b.abs() + cell_roundoff(&e);
+        let (l3, h3) = clip_one(&e, t, in_u)?;
+        l = l.max(l3);
+        h = h.min(h3);
+    }
+    (l <= h).then_some((l, h))
+}
+
+/// Every converged cell of the common zeros of d₁ and d₂ (module doc).
+fn clip_cells(
+    d1: Bernstein2,
+    d2: Bernstein2,
+    tols: [f64; 2],
+    ptol: [f64; 2],
+    stats: &mut QueryStats,
+) -> Result<Vec<Candidate>, QueryError> {
+    let mut stack = vec![Cell { d1, d2, u: [0.0, 1.0], v: [0.0, 1.0] }];
+    let mut out = Vec::new();
+    let mut examined = 0usize;
+    while let Some(mut cell) = stack.pop() {
+        loop {
+            examined += 1;
+            if examined > MAX_RAY_CELLS {
+                return Err(SolveError::TooManyPieces { pieces: MAX_RAY_CELLS }.into());
+            }
+            let (r1, r2) = (tols[0] + cell_roundoff(&cell.d1), tols[1] + cell_roundoff(&cell.d2));
+            let (lo1, hi1) = cell.d1.bounds();
+            let (lo2, hi2) = cell.d2.bounds();
+            if lo1 > r1 || hi1 < -r1 || lo2 > r2 || hi2 < -r2 {
+                break; // One-signed: no zero here.
+            }
+            let (wu, wv) = (cell.u[1] - cell.u[0], cell.v[1] - cell.v[0]);
+            let flat = lo1 >= -r1 && hi1 <= r1 && lo2 >= -r2 && hi2 <= r2;
+            if (wu <= ptol[0] && wv <= ptol[1]) || flat {
+                out.push(Candidate { u: cell.u, v: cell.v });
+                break;
+            }
+            stats.clips += 1;
+            let tl = [r1, r2];
+            // Clip u with e_u = g_v·d₁ - f_v·d₂ (and d₁, d₂), then v.
+            let (ru, rv);
+            if wu > ptol[0] {
+                let (_, f_v) = cell.d1.mean_gradient();
+                let (_, g_v) = cell.d2.mean_gradient();
+                let Some((l, h)) = clip_dir(&cell, tl, true, g_v, -f_v) else { break };
+                cell.d1.restrict_u_in_place(l, h);
+                cell.d2.restrict_u_in_place(l, h);
+                cell.u = [cell.u[0] + l * wu, if h >= 1.0 { cell.u[1] } else { cell.u[0] + h * wu }];
+                ru = h - l;
+            } else {
+                ru = 0.0;
+            }
+            if wv > ptol[1] {
+                let (f_u, _) = cell.d1.mean_gradient();
+                let (g_u, _) = cell.d2.mean_gradient();
+                let Some((l, h)) = clip_dir(&cell, tl, false, g_u, -f_u) else { break };
+                cell.d1.restrict_v_in_place(l, h);
+                cell.d2.restrict_v_in_place(l, h);
+                cell.v = [cell.v[0] + l * wv, if h >= 1.0 { cell.v[1] } else { cell.v[0] + h * wv }];
+                rv = h - l;
+            } else {
+                rv = 0.0;
+            }
+            let keep = 1.0 - MIN_CLIP_REDUCTION;
+            if ru > keep || rv > keep {
+                // Too little removed: split across the larger side.
+                let (wu, wv) = (cell.u[1] - cell.u[0], cell.v[1] - cell.v[0]);
+                stats.subdivisions += 1;
+                let mut other = Cell { d1: cell.d1.clone(), d2: cell.d2.clone(), u: cell.u, v: cell.v };
+                if wu / ptol[0] >= wv / ptol[1] {
+                    cell.d1.restrict_u_in_place(0.0, 0.5);
+                    cell.d2.restrict_u_in_place(0.0, 0.5);
+                    other.d1.restrict_u_in_place(0.5, 1.0);
+                    other.d2.restrict_u_in_place(0.5, 1.0);
+                    let mid = 0.5 * (cell.u[0] + cell.u[1]);
+                    cell.u[1] = mid;
+                    other.u[0] = mid;
+                } else {
+                    cell.d1.restrict_v_in_place(0.0, 0.5);
+                    cell.d2.restrict_v_in_place(0.0, 0.5);
+                    other.d1.restrict_v_in_place(0.5, 1.0);
+                    other.d2.restrict_v_in_place(0.5, 1.0);
+                    let mid = 0.5 * (cell.v[0] + cell.v[1]);
+                    cell.v[1] = mid;
+                    other.v[0] = mid;
+                }
+                stack.push(other);
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// A polished candidate.
+struct Polished {
+    u: f64,
+    v: f64,
+    settled: bool,
+    residual: f64,
+}
+
+/// Newton's method on (d₁, d₂) from the cell's center; settled when a step
+/// falls below a sixteenth of the parameter tolerance inside the cell
+/// (widened by two tolerances).
+fn polish(d1: &Bernstein2, d2: &Bernstein2, c: &Candidate, ptol: [f64; 2], stats: &mut QueryStats) -> Polished {
+    let (cu, cv) = (0.5 * (c.u[0] + c.u[1]), 0.5 * (c.v[0] + c.v[1]));
+    let (mut u, mut v) = (cu, cv);
+    let mut settled = false;
+    for _ in 0..RAY_POLISH_STEPS {
+        let (f, fu, fv) = d1.eval_with_gradient(u, v);
+        let (g, gu, gv) = d2.eval_with_gradient(u, v);
+        let det = fu * gv - fv * gu;
+        if !(det.abs() > 0.0) || !det.is_finite() {
+            break;
+        }
+        stats.newton_steps += 1;
+        let du = (f * gv - g * fv) / det;
+        let dv = (g * fu - f * gu) / det;
+        if !du.is_finite() || !dv.is_finite() {
+            break;
+        }
+        u -= du;
+        v -= dv;
+        if du.abs() <= ptol[0] / 16.0 && dv.abs() <= ptol[1] / 16.0 {
+            settled = true;
+            break;
+        }
+    }
+    let inside = u >= c.u[0] - 2.0 * ptol[0] && u <= c.u[1] + 2.0 * ptol[0] && v >= c.v[0] - 2.0 * ptol[1] && v <= c.v[1] + 2.0 * ptol[1];
+    if !(settled && inside) {
+        (u, v, settled) = (cu, cv, false);
+    }
+    let (u, v) = (u.clamp(0.0, 1.0), v.clamp(0.0, 1.0));
+    let residual = d1.eval(u, v).abs() + d2.eval(u, v).abs();
+    Polished { u, v, settled, residual }
+}
+
+/// Groups candidates whose cells touch (widened by a parameter tolerance).
+fn components(c: &[Candidate], ptol: [f64; 2]) -> Vec<Vec<usize>> {
+    let mut parent: Vec<usize> = (0..c.len()).collect();
+    fn root(p: &mut [usize], mut i: usize) -> usize {
+        while p[i] != i {
+            p[i] = p[p[i]];
+            i = p[i];
+        }
+        i
+    }
+    for i in 0..c.len() {
+        for j in i + 1..c.len() {
+            let touch = c[i].u[0] <= c[j].u[1] + ptol[0]
+                && c[j].u[0] <= c[i].u[1] + ptol[0]
+                && c[i].v[0] <= c[j].v[1] + ptol[1]
+                && c[j].v[0] <= c[i].v[1] + ptol[1];
+            if touch {
+                let (a, b) = (root(&mut parent, i), root(&mut parent, j));
+                parent[a] = b;
+            }
+        }
+    }
+    let mut groups: std::collections::BTreeMap<usize, Vec<usize>> = std::collections::BTreeMap::new();
+    for i in 0..c.len() {
+        let r = root(&mut parent, i);
+        groups.entry(r).or_default().push(i);
+    }
+    groups.into_values().collect()
+}
+
+/// Two unit vectors perpendicular to `d` and to each other.
+pub fn ray_frame(d: &Vec3) -> [Vec3; 2] {
+    let a = if d[0].abs() <= d[1].abs() && d[0].abs() <= d[2].abs() {
+        [1.0, 0.0, 0.0]
+    } else if d[1].abs() <= d[2].abs() {
+        [0.0, 1.0, 0.0]
+    } else {
+        [0.0, 0.0, 1.0]
+    };
+    let n1 = math::normalize(&math::cross(d, &a));
+    let n2 = math::cross(d, &n1);
+    [n1, n2]
+}
+
+/// A surface (one patch or a many-patch model) ready for many rays: the
+/// prepared patches and a BVH of their control-net boxes.
+#[derive(Clone, Debug)]
+pub struct PreparedSurface {
+    patches: Vec<PreparedPatch>,
+    bvh: Bvh,
+}
+
+impl PreparedSurface {
+    /// Prepares every patch and builds the hierarchy: O(patches · log patches).
+    pub fn new(surface: &Surface) -> Self {
+        let patches: Vec<PreparedPatch> = surface.patches.iter().map(PreparedPatch::new).collect();
+        let boxes: Vec<(Vec3, Vec3)> = patches.iter().map(|p| (p.lo, p.hi)).collect();
+        Self { bvh: Bvh::new(&boxes), patches }
+    }
+
+    /// The prepared patches.
+    pub fn patches(&self) -> &[PreparedPatch] {
+        &self.patches
+    }
+
+    /// Every hit (`all`) or the first (with any others found on the way
+    /// within the merge distance), sorted by distance, each once.
+    ///
+    /// # Errors
+    /// A patch's clipping reaching [`MAX_RAY_CELLS`].
+    pub fn hits(&self, ray: &UnitRay, all: bool, opts: &QueryOptions, stats: &mut QueryStats) -> Result<Vec<RayHit>, QueryError> {
+        let tol = opts.tolerance;
+        let frame = ray_frame(&ray.direction);
+        let inv = inverse_direction(&ray.direction);
+        let mut hits: Vec<RayHit> = Vec::new();
+        let mut scratch: Vec<RayHit> = Vec::new();
+        self.bvh.traverse(&ray.origin, &inv, tol, f64::INFINITY, |k, limit| -> Result<f64, QueryError> {
+            scratch.clear();
+            self.patches[k].hits(ray, &frame, tol, stats, &mut scratch)?;
+            let mut limit = limit;
+            for h in scratch.drain(..) {
+                if h.distance >= -tol {
+                    if !all {
+                        limit = limit.min(h.distance + 2.0 * MERGE_TOLERANCES * tol);
+                    }
+                    hits.push(h);
+                }
+            }
+            Ok(limit)
+        })?;
+        let mut hits = finish_hits(hits, tol);
+        if !all {
+            hits.truncate(1);
+        }
+        Ok(hits)
+    }
+}
