@@ -37,8 +37,14 @@
 //! once with `tangent: true`.
 //!
 //! # Tolerances
-//! Parameters to tol / (net speed) per direction ([`net_speeds`]); values
-//! |d_k| <= tol·min W plus the formation roundoff. A ray lying in the plane
+//! Parameters to tol / (net speed) per direction ([`net_speeds`]). The
+//! value tolerance of d_k is its formation roundoff alone: a crossing
+//! converges to the parameter tolerance by clipping whatever the band, a
+//! touching (max d₁ = 0 up to roundoff) survives the sign test, and a band
+//! of tol·W would keep about (tol/(κ·ptol²))^(1/2) cells alive around a
+//! touching of curvature κ. A ray that misses by less than tol may be
+//! reported as missing; one that dips in by less than tol gives two close
+//! crossings (or one touching). A ray lying in the plane
 //! of a flat patch (d₁ or d₂ vanishing on it) meets it along segments:
 //! their ends are the ray's meetings with the patch's edge curves (the
 //! curve–line kernel), reported with `tangent: true`, and the origin when
@@ -94,7 +100,6 @@ pub struct PreparedPatch {
     w: Vec<f64>,
     /// Parameter tolerance per unit of geometric tolerance: 1/(net speed).
     inv_speed: [f64; 2],
-    min_w: f64,
     max_w: f64,
     max_x: f64,
     lo: Vec3,
@@ -110,12 +115,12 @@ impl PreparedPatch {
         let xs = b.numerators();
         let x = [xs[0].coeffs().to_vec(), xs[1].coeffs().to_vec(), xs[2].coeffs().to_vec()];
         let w = w2.coeffs().to_vec();
-        let (min_w, max_w) = crate::bernstein::coeff_bounds(&w);
+        let (_, max_w) = crate::bernstein::coeff_bounds(&w);
         let max_x = (0..w.len()).map(|k| x[0][k].abs() + x[1][k].abs() + x[2][k].abs()).fold(0.0, f64::max);
         let (su, sv) = net_speeds(b);
         let inv = |s: f64| if s > 0.0 { 1.0 / s } else { 1.0 };
         let (lo, hi) = b.control_box();
-        Self { patch: patch.clone(), m, n, x, w, inv_speed: [inv(su), inv(sv)], min_w, max_w, max_x, lo, hi }
+        Self { patch: patch.clone(), m, n, x, w, inv_speed: [inv(su), inv(sv)], max_w, max_x, lo, hi }
     }
 
     /// The control-net box.
@@ -123,14 +128,15 @@ impl PreparedPatch {
         (self.lo, self.hi)
     }
 
-    /// d_k = Σ_c n_c X_c - (n·O) W and its value tolerance.
-    fn plane_function(&self, normal: &Vec3, origin: &Vec3, tol: f64) -> (Bernstein2, f64) {
+    /// d_k = Σ_c n_c X_c - (n·O) W and its value tolerance (the formation
+    /// roundoff alone, see the module doc).
+    fn plane_function(&self, normal: &Vec3, origin: &Vec3) -> (Bernstein2, f64) {
         let off = math::dot(normal, origin);
         let c: Vec<f64> = (0..self.w.len())
             .map(|k| normal[0] * self.x[0][k] + normal[1] * self.x[1][k] + normal[2] * self.x[2][k] - off * self.w[k])
             .collect();
         let roundoff = FORMATION_ULPS * f64::EPSILON * (self.m + self.n + 2) as f64 * (self.max_x + off.abs() * self.max_w);
-        (Bernstein2::new(self.m, self.n, c), tol * self.min_w + roundoff)
+        (Bernstein2::new(self.m, self.n, c), roundoff)
     }
 
     /// Every hit of the ray on this patch (distance not yet filtered).
@@ -142,8 +148,8 @@ impl PreparedPatch {
         stats: &mut QueryStats,
         out: &mut Vec<RayHit>,
     ) -> Result<(), QueryError> {
-        let (d1, t1) = self.plane_function(&frame[0], &ray.origin, tol);
-        let (d2, t2) = self.plane_function(&frame[1], &ray.origin, tol);
+        let (d1, t1) = self.plane_function(&frame[0], &ray.origin);
+        let (d2, t2) = self.plane_function(&frame[1], &ray.origin);
         let vanish = |d: &Bernstein2, t: f64| d.max_abs() <= t;
         if vanish(&d1, t1) || vanish(&d2, t2) {
             return self.in_plane_hits(ray, tol, stats, out);
@@ -163,9 +169,13 @@ impl PreparedPatch {
                 })
                 .expect("a component has members");
             let p = &polished[best];
-            let same = comp.iter().all(|&k| {
-                polished[k].settled && (polished[k].u - p.u).abs() <= 2.0 * ptol[0] && (polished[k].v - p.v).abs() <= 2.0 * ptol[1]
-            });
+            // Cells next to a simple zero (within the noise of d₁, d₂) send
+            // Newton to the same point outside themselves: they agree.
+            let same = p.settled
+                && comp.iter().all(|&k| {
+                    let q = &polished[k];
+                    !q.settled || ((q.u - p.u).abs() <= 2.0 * ptol[0] && (q.v - p.v).abs() <= 2.0 * ptol[1])
+                });
             let point = self.patch.bezier.eval(p.u, p.v);
             let normal = self.normal_at(p.u, p.v);
             let grazing = math::dot(&normal, &ray.direction).abs() <= GRAZING_COS;
