@@ -2,6 +2,7 @@
 //!
 //! ```text
 //! bezclip query [--pretty] FILE      (FILE may be - for standard input)
+//! bezclip render SCENE -o OUT.png     (a document with a camera, ray traced)
 //! ```
 //!
 //! Exit status 0 with the results on standard output; 2 on bad input or
@@ -21,6 +22,7 @@ Bezier clipping.
 Usage:
   bezclip query [--pretty] FILE    answer the queries of a JSON document
   bezclip query [--pretty] -       the same, reading the document from stdin
+  bezclip render SCENE -o OUT.png  ray trace a document with a camera to PNG
   bezclip --help                   this text
   bezclip query --help             the document format, with an example
   bezclip --version                the version
@@ -114,6 +116,7 @@ fn main() -> ExitCode {
         Some("-h" | "--help" | "help") => print_text(USAGE),
         Some("-V" | "--version" | "version") => print_text(&format!("bezclip {}\n", env!("CARGO_PKG_VERSION"))),
         Some("query") => query(&args[1..]),
+        Some("render") => render(&args[1..]),
         Some(other) if other.starts_with('-') => usage_error(&format!("unknown option '{other}'")),
         Some(other) => usage_error(&format!("unknown command '{other}' (the command is 'query': bezclip query FILE)")),
     }
@@ -208,6 +211,97 @@ fn query(args: &[String]) -> ExitCode {
             ExitCode::from(OUTPUT_FAILED)
         }
     }
+}
+
+const RENDER_HELP: &str = "\
+bezclip render: ray trace the patches, spheres, metaballs, meshes and planes
+of a document, with its queries' answers drawn over them, to a PNG file.
+
+Usage:
+  bezclip render SCENE -o OUT.png [--threads N]
+
+SCENE is a document (bezclip query --help) with one more field:
+  \"camera\": { \"eye\": [x, y, z], \"look_at\": [x, y, z], \"up\": [0, 0, 1],
+              \"fov_deg\": 40, \"width\": 640, \"height\": 480 }
+(up, fov_deg, width and height optional, as shown). --threads N uses N
+threads (default: all cores).
+
+Exit status: 0 written; 2 bad input or usage (one line per problem on
+stderr); 1 the image could not be written.
+";
+
+/// `bezclip render SCENE -o OUT.png [--threads N]`.
+fn render(args: &[String]) -> ExitCode {
+    let (mut scene, mut out, mut threads) = (None::<&str>, None::<&str>, 0usize);
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "-h" | "--help" => return print_text(RENDER_HELP),
+            "-o" | "--output" => match it.next() {
+                Some(f) => out = Some(f),
+                None => return usage_error("-o needs a file name"),
+            },
+            "--threads" => match it.next().and_then(|n| n.parse::<usize>().ok()).filter(|&n| (1..=1024).contains(&n)) {
+                Some(n) => threads = n,
+                None => return usage_error("--threads needs a count from 1 to 1024"),
+            },
+            s if !s.starts_with('-') || s == "-" => {
+                if let Some(f) = scene {
+                    return usage_error(&format!("render takes one SCENE (got '{f}' and '{s}')"));
+                }
+                scene = Some(s);
+            }
+            s => return usage_error(&format!("unknown option '{s}' for render")),
+        }
+    }
+    let (Some(file), Some(out)) = (scene, out) else {
+        return usage_error("render needs a SCENE and -o OUT.png");
+    };
+    let source = if file == "-" { "<stdin>" } else { file };
+    let text = if file == "-" {
+        let mut s = String::new();
+        io::stdin().lock().read_to_string(&mut s).map(|_| s)
+    } else {
+        std::fs::read_to_string(file)
+    };
+    let text = match text {
+        Ok(t) => t,
+        Err(e) => {
+            eprintln!("{source}: cannot read: {e}");
+            return ExitCode::from(BAD_INPUT);
+        }
+    };
+    let scene = match bezclip::render::parse_scene(&text) {
+        Ok(s) => s,
+        Err(errors) => {
+            let mut err = io::stderr().lock();
+            for line in errors.lines_for(source) {
+                let _ = writeln!(err, "{line}");
+            }
+            return ExitCode::from(BAD_INPUT);
+        }
+    };
+    let (image, stats) = bezclip::render::render(&scene, threads);
+    if let Err(e) = write_png(out, &image) {
+        eprintln!("{out}: cannot write the image: {e}");
+        return ExitCode::from(OUTPUT_FAILED);
+    }
+    if stats.failed > 0 {
+        eprintln!("bezclip: {} of {} rays gave up (drawn as background)", stats.failed, stats.rays);
+    }
+    ExitCode::SUCCESS
+}
+
+/// Encodes the image as an 8-bit RGB PNG.
+fn write_png(path: &str, image: &bezclip::render::Image) -> Result<(), Box<dyn std::error::Error>> {
+    let file = io::BufWriter::new(std::fs::File::create(path)?);
+    let mut enc = png::Encoder::new(file, image.width as u32, image.height as u32);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_depth(png::BitDepth::Eight);
+    let mut w = enc.write_header()?;
+    w.write_image_data(&image.rgb)?;
+    w.finish()?;
+    Ok(())
 }
 
 /// 1-based line and column (in characters) just after `prefix`.

@@ -7,7 +7,8 @@
 //! - [`curve`]: rational Bézier and NURBS curves;
 //! - [`shape`]: the round things (spheres, ellipsoids, metaballs, planes, lines);
 //! - [`query`]: every FORMAT.md question, each built from the three above;
-//! - [`document`]: FORMAT.md documents in and out (validation included).
+//! - [`document`]: FORMAT.md documents in and out (validation included);
+//! - [`render`]: ray-traced pictures of a document (an RGB buffer; no I/O).
 
 pub mod bernstein;
 pub mod clip;
@@ -15,5 +16,6 @@ pub mod curve;
 pub mod document;
 pub mod math;
 pub mod query;
+pub mod render;
 pub mod shape;
 pub mod surface;
