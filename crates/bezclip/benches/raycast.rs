@@ -121,7 +121,11 @@ fn bench(c: &mut Criterion) {
     // support intervals crossed (one per ball whose support the ray meets).
     let mut rng = ChaCha8Rng::seed_from_u64(21);
     let balls: Vec<Ball> = (0..8)
-        .map(|_| Ball { center: [rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0)], radius: rng.gen_range(0.6..1.2), strength: 1.0 })
+        .map(|_| Ball {
+            center: [rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0)],
+            radius: rng.gen_range(0.6..1.2),
+            strength: 1.0,
+        })
         .collect();
     let mb = Metaballs { balls, threshold: 0.5 };
     let rays: Vec<UnitRay> = (0..256)

@@ -59,8 +59,9 @@
 //! trimmed rational surface patches", SIGGRAPH 1990, doi:10.1145/97880.97916.
 
 use super::bvh::Bvh;
-use super::{finish_hits, inverse_direction, RayHit, UnitRay, MERGE_TOLERANCES};
-use crate::bernstein::bivariate::Bernstein2;
+use super::{finish_hits, inverse_direction, ray_box, RayHit, UnitRay, MERGE_TOLERANCES};
+use crate::bernstein::bivariate::{net_mean_gradient, restrict_net_u_in_place, restrict_net_v_in_place, Bernstein2};
+use crate::bernstein::{coeff_bounds, Coeffs};
 use crate::clip::bivariate::{clip_envelope, PARAM_TOL_FLOOR};
 use crate::clip::{SolveError, MIN_CLIP_REDUCTION, ROUNDOFF_ULPS};
 use crate::curve::Curve;
@@ -130,13 +131,13 @@ impl PreparedPatch {
 
     /// d_k = Σ_c n_c X_c - (n·O) W and its value tolerance (the formation
     /// roundoff alone, see the module doc).
-    fn plane_function(&self, normal: &Vec3, origin: &Vec3) -> (Bernstein2, f64) {
+    fn plane_function(&self, normal: &Vec3, origin: &Vec3) -> (Net, f64) {
         let off = math::dot(normal, origin);
-        let c: Vec<f64> = (0..self.w.len())
+        let c: Net = (0..self.w.len())
             .map(|k| normal[0] * self.x[0][k] + normal[1] * self.x[1][k] + normal[2] * self.x[2][k] - off * self.w[k])
             .collect();
         let roundoff = FORMATION_ULPS * f64::EPSILON * (self.m + self.n + 2) as f64 * (self.max_x + off.abs() * self.max_w);
-        (Bernstein2::new(self.m, self.n, c), roundoff)
+        (c, roundoff)
     }
 
     /// Every hit of the ray on this patch (distance not yet filtered).
@@ -150,15 +151,17 @@ impl PreparedPatch {
     ) -> Result<(), QueryError> {
         let (d1, t1) = self.plane_function(&frame[0], &ray.origin);
         let (d2, t2) = self.plane_function(&frame[1], &ray.origin);
-        let vanish = |d: &Bernstein2, t: f64| d.max_abs() <= t;
+        let vanish = |d: &[f64], t: f64| d.iter().all(|x| x.abs() <= t);
         if vanish(&d1, t1) || vanish(&d2, t2) {
             return self.in_plane_hits(ray, tol, stats, out);
         }
         let ptol = [(tol * self.inv_speed[0]).max(PARAM_TOL_FLOOR), (tol * self.inv_speed[1]).max(PARAM_TOL_FLOOR)];
-        let candidates = clip_cells(d1.clone(), d2.clone(), [t1, t2], ptol, stats)?;
+        let candidates = clip_cells(&d1, &d2, self.m, self.n, [t1, t2], ptol, stats)?;
         if candidates.is_empty() {
             return Ok(());
         }
+        let d1 = Bernstein2::new(self.m, self.n, d1.to_vec());
+        let d2 = Bernstein2::new(self.m, self.n, d2.to_vec());
         let polished: Vec<Polished> = candidates.iter().map(|c| polish(&d1, &d2, c, ptol, stats)).collect();
         for comp in components(&candidates, ptol) {
             let best = comp
@@ -176,8 +179,7 @@ impl PreparedPatch {
                     let q = &polished[k];
                     !q.settled || ((q.u - p.u).abs() <= 2.0 * ptol[0] && (q.v - p.v).abs() <= 2.0 * ptol[1])
                 });
-            let point = self.patch.bezier.eval(p.u, p.v);
-            let normal = self.normal_at(p.u, p.v);
+            let (point, normal) = self.point_and_normal(p.u, p.v);
             let grazing = math::dot(&normal, &ray.direction).abs() <= GRAZING_COS;
             let tangent = !(same && !grazing);
             let mut at = Place::at(point);
@@ -189,21 +191,33 @@ impl PreparedPatch {
         Ok(())
     }
 
-    /// Unit S_u × S_v at (u, v); at a degenerate point (a pole) it is taken
-    /// a little toward the patch center.
-    fn normal_at(&self, u: f64, v: f64) -> Vec3 {
+    /// S(u, v) and the unit S_u × S_v there, from one pass of
+    /// [`Bernstein2::eval_with_gradient`] over X_c and W (S_u ∝ X_u W - X W_u);
+    /// at a degenerate point (a pole) the normal is taken a little toward
+    /// the patch center, and is zero if it stays degenerate.
+    fn point_and_normal(&self, u: f64, v: f64) -> (Vec3, Vec3) {
         let b = &self.patch.bezier;
+        let mut point = [0.0; 3];
         for k in 0..4 {
             let h = [0.0, 1e-9, 1e-6, 1e-3][k];
             let (uu, vv) = (u + h * (0.5 - u), v + h * (0.5 - v));
-            let (pu, pv) = b.partials(uu, vv);
-            let n = math::cross(&pu, &pv);
+            let (w, wu, wv) = b.weight().eval_with_gradient(uu, vv);
+            let (mut su, mut sv) = ([0.0; 3], [0.0; 3]);
+            for c in 0..3 {
+                let (x, xu, xv) = b.numerators()[c].eval_with_gradient(uu, vv);
+                if k == 0 {
+                    point[c] = x / w;
+                }
+                su[c] = xu * w - x * wu;
+                sv[c] = xv * w - x * wv;
+            }
+            let n = math::cross(&su, &sv);
             let len = math::norm(&n);
-            if len > 1e-12 * (math::norm(&pu) * math::norm(&pv)).max(f64::MIN_POSITIVE) && len > 0.0 {
-                return math::scale(&n, 1.0 / len);
+            if len > 1e-12 * (math::norm(&su) * math::norm(&sv)).max(f64::MIN_POSITIVE) && len > 0.0 {
+                return (point, math::scale(&n, 1.0 / len));
             }
         }
-        [0.0; 3]
+        (point, [0.0; 3])
     }
 
     /// The ray lies in the plane of a flat patch: the ends of the segments
@@ -212,7 +226,7 @@ impl PreparedPatch {
         let b = &self.patch.bezier;
         let opts = QueryOptions::with_tolerance(tol);
         let line = Line { origin: ray.origin, direction: ray.direction };
-        let normal = self.normal_at(0.5, 0.5);
+        let normal = self.point_and_normal(0.5, 0.5).1;
         let edges = [(b.iso_v(0.0), 0), (b.iso_v(1.0), 1), (b.iso_u(0.0), 2), (b.iso_u(1.0), 3)];
         for (curve, side) in edges {
             let r = intersection_curve_line(&Curve::from_bezier(curve), &line, &opts, stats)?;
@@ -242,10 +256,14 @@ impl PreparedPatch {
     }
 }
 
-/// A cell of the clipping: d₁, d₂ restricted to \[u0, u1\] × \[v0, v1\].
+/// Coefficients of a cell's net (inline up to bicubic).
+type Net = smallvec::SmallVec<[f64; 16]>;
+
+/// A cell of the clipping: d₁, d₂ restricted to \[u0, u1\] × \[v0, v1\]
+/// (row-major nets of the patch's degrees).
 struct Cell {
-    d1: Bernstein2,
-    d2: Bernstein2,
+    d1: Net,
+    d2: Net,
     u: [f64; 2],
     v: [f64; 2],
 }
@@ -257,42 +275,75 @@ struct Candidate {
     v: [f64; 2],
 }
 
-/// Roundoff of a cell's own coefficients.
-fn cell_roundoff(d: &Bernstein2) -> f64 {
-    ROUNDOFF_ULPS * f64::EPSILON * (d.degree_u() + d.degree_v() + 2) as f64 * d.max_abs()
+/// Roundoff of a net's own coefficients (degrees m, n).
+fn net_roundoff(c: &[f64], m: usize, n: usize) -> f64 {
+    ROUNDOFF_ULPS * f64::EPSILON * (m + n + 2) as f64 * c.iter().fold(0.0f64, |a, x| a.max(x.abs()))
 }
 
-/// The local interval (in u or in v) where the hull of `f`'s net projected
-/// along the other direction meets the band |y| <= t.
-fn clip_one(f: &Bernstein2, t: f64, in_u: bool) -> Option<(f64, f64)> {
-    let (lo, hi) = if in_u { f.u_envelope() } else { f.v_envelope() };
+/// The local interval (in u, or in v) where the hull of the net projected
+/// along the other direction meets the band |y| <= t ([`clip_envelope`]).
+fn clip_net(c: &[f64], m: usize, n: usize, t: f64, in_u: bool) -> Option<(f64, f64)> {
+    let nv = n + 1;
+    let (mut lo, mut hi) = (Coeffs::new(), Coeffs::new());
+    if in_u {
+        for row in c.chunks(nv) {
+            let (a, b) = coeff_bounds(row);
+            lo.push(a);
+            hi.push(b);
+        }
+    } else {
+        for j in 0..nv {
+            let (mut a, mut b) = (f64::INFINITY, f64::NEG_INFINITY);
+            for i in 0..=m {
+                a = a.min(c[i * nv + j]);
+                b = b.max(c[i * nv + j]);
+            }
+            lo.push(a);
+            hi.push(b);
+        }
+    }
     clip_envelope(&lo, &hi, t)
 }
 
-/// The local interval where d₁, d₂ and e = a·d₁ + b·d₂ may all vanish.
-fn clip_dir(cell: &Cell, tols: [f64; 2], in_u: bool, a: f64, b: f64) -> Option<(f64, f64)> {
-    let (l1, h1) = clip_one(&cell.d1, tols[0], in_u)?;
-    let (l2, h2) = clip_one(&cell.d2, tols[1], in_u)?;
-    let (mut l, mut h) = (l1.max(l2), h1.min(h2));
-    if a.is_finite() && b.is_finite() && (a != 0.0 || b != 0.0) {
-        let e = Bernstein2::combine(a, &cell.d1, b, &cell.d2);
-        let t = tols[0] * a.abs() + tols[1] * b.abs() + cell_roundoff(&e);
-        let (l3, h3) = clip_one(&e, t, in_u)?;
-        l = l.max(l3);
-        h = h.min(h3);
+/// The local interval where e = a·d₁ + b·d₂ (Nishita's line: a combination
+/// that hardly varies along the other direction), d₁ and d₂ may all vanish.
+/// Near a simple zero e does the work; at a touching d₁ and d₂ are what
+/// shrink the cell.
+fn clip_dir(cell: &Cell, m: usize, n: usize, tols: [f64; 2], in_u: bool, a: f64, b: f64) -> Option<(f64, f64)> {
+    let scale = a.abs().max(b.abs());
+    let (mut l, mut h) = (0.0f64, 1.0f64);
+    if scale > 0.0 && scale.is_finite() {
+        let (a, b) = (a / scale, b / scale);
+        let e: Net = cell.d1.iter().zip(&cell.d2).map(|(x, y)| a * x + b * y).collect();
+        let t = tols[0] * a.abs() + tols[1] * b.abs() + net_roundoff(&e, m, n);
+        (l, h) = clip_net(&e, m, n, t, in_u)?;
     }
+    let (l1, h1) = clip_net(&cell.d1, m, n, tols[0], in_u)?;
+    let (l2, h2) = clip_net(&cell.d2, m, n, tols[1], in_u)?;
+    let (l, h) = (l.max(l1).max(l2), h.min(h1).min(h2));
     (l <= h).then_some((l, h))
+}
+
+/// \[l, h\] made a non-empty sub-interval of \[0, 1\] (a clip that pins a
+/// point keeps an ulp of width, so that restriction stays defined).
+fn nonempty(l: f64, h: f64) -> (f64, f64) {
+    let h = h.min(1.0).max(l + f64::EPSILON).min(1.0);
+    (l.min(h - f64::EPSILON).max(0.0), h)
 }
 
 /// Every converged cell of the common zeros of d₁ and d₂ (module doc).
 fn clip_cells(
-    d1: Bernstein2,
-    d2: Bernstein2,
+    d1: &[f64],
+    d2: &[f64],
+    m: usize,
+    n: usize,
     tols: [f64; 2],
     ptol: [f64; 2],
     stats: &mut QueryStats,
 ) -> Result<Vec<Candidate>, QueryError> {
-    let mut stack = vec![Cell { d1, d2, u: [0.0, 1.0], v: [0.0, 1.0] }];
+    let nv = n + 1;
+    let mut stack: smallvec::SmallVec<[Cell; 4]> =
+        smallvec::smallvec![Cell { d1: Net::from_slice(d1), d2: Net::from_slice(d2), u: [0.0, 1.0], v: [0.0, 1.0] }];
     let mut out = Vec::new();
     let mut examined = 0usize;
     while let Some(mut cell) = stack.pop() {
@@ -301,9 +352,9 @@ fn clip_cells(
             if examined > MAX_RAY_CELLS {
                 return Err(SolveError::TooManyPieces { pieces: MAX_RAY_CELLS }.into());
             }
-            let (r1, r2) = (tols[0] + cell_roundoff(&cell.d1), tols[1] + cell_roundoff(&cell.d2));
-            let (lo1, hi1) = cell.d1.bounds();
-            let (lo2, hi2) = cell.d2.bounds();
+            let (r1, r2) = (tols[0] + net_roundoff(&cell.d1, m, n), tols[1] + net_roundoff(&cell.d2, m, n));
+            let (lo1, hi1) = coeff_bounds(&cell.d1);
+            let (lo2, hi2) = coeff_bounds(&cell.d2);
             if lo1 > r1 || hi1 < -r1 || lo2 > r2 || hi2 < -r2 {
                 break; // One-signed: no zero here.
             }
@@ -315,29 +366,27 @@ fn clip_cells(
             }
             stats.clips += 1;
             let tl = [r1, r2];
-            // Clip u with e_u = g_v·d₁ - f_v·d₂ (and d₁, d₂), then v.
-            let (ru, rv);
+            // Clip u with e_u = g_v·d₁ - f_v·d₂, then v with e_v = g_u·d₁ - f_u·d₂.
+            let (mut ru, mut rv) = (0.0, 0.0);
             if wu > ptol[0] {
-                let (_, f_v) = cell.d1.mean_gradient();
-                let (_, g_v) = cell.d2.mean_gradient();
-                let Some((l, h)) = clip_dir(&cell, tl, true, g_v, -f_v) else { break };
-                cell.d1.restrict_u_in_place(l, h);
-                cell.d2.restrict_u_in_place(l, h);
+                let (_, f_v) = net_mean_gradient(&cell.d1, m, n);
+                let (_, g_v) = net_mean_gradient(&cell.d2, m, n);
+                let Some((l, h)) = clip_dir(&cell, m, n, tl, true, g_v, -f_v) else { break };
+                let (l, h) = nonempty(l, h);
+                restrict_net_u_in_place(&mut cell.d1, nv, l, h);
+                restrict_net_u_in_place(&mut cell.d2, nv, l, h);
                 cell.u = [cell.u[0] + l * wu, if h >= 1.0 { cell.u[1] } else { cell.u[0] + h * wu }];
                 ru = h - l;
-            } else {
-                ru = 0.0;
             }
             if wv > ptol[1] {
-                let (f_u, _) = cell.d1.mean_gradient();
-                let (g_u, _) = cell.d2.mean_gradient();
-                let Some((l, h)) = clip_dir(&cell, tl, false, g_u, -f_u) else { break };
-                cell.d1.restrict_v_in_place(l, h);
-                cell.d2.restrict_v_in_place(l, h);
+                let (f_u, _) = net_mean_gradient(&cell.d1, m, n);
+                let (g_u, _) = net_mean_gradient(&cell.d2, m, n);
+                let Some((l, h)) = clip_dir(&cell, m, n, tl, false, g_u, -f_u) else { break };
+                let (l, h) = nonempty(l, h);
+                restrict_net_v_in_place(&mut cell.d1, nv, l, h);
+                restrict_net_v_in_place(&mut cell.d2, nv, l, h);
                 cell.v = [cell.v[0] + l * wv, if h >= 1.0 { cell.v[1] } else { cell.v[0] + h * wv }];
                 rv = h - l;
-            } else {
-                rv = 0.0;
             }
             let keep = 1.0 - MIN_CLIP_REDUCTION;
             if ru > keep || rv > keep {
@@ -346,18 +395,18 @@ fn clip_cells(
                 stats.subdivisions += 1;
                 let mut other = Cell { d1: cell.d1.clone(), d2: cell.d2.clone(), u: cell.u, v: cell.v };
                 if wu / ptol[0] >= wv / ptol[1] {
-                    cell.d1.restrict_u_in_place(0.0, 0.5);
-                    cell.d2.restrict_u_in_place(0.0, 0.5);
-                    other.d1.restrict_u_in_place(0.5, 1.0);
-                    other.d2.restrict_u_in_place(0.5, 1.0);
+                    restrict_net_u_in_place(&mut cell.d1, nv, 0.0, 0.5);
+                    restrict_net_u_in_place(&mut cell.d2, nv, 0.0, 0.5);
+                    restrict_net_u_in_place(&mut other.d1, nv, 0.5, 1.0);
+                    restrict_net_u_in_place(&mut other.d2, nv, 0.5, 1.0);
                     let mid = 0.5 * (cell.u[0] + cell.u[1]);
                     cell.u[1] = mid;
                     other.u[0] = mid;
                 } else {
-                    cell.d1.restrict_v_in_place(0.0, 0.5);
-                    cell.d2.restrict_v_in_place(0.0, 0.5);
-                    other.d1.restrict_v_in_place(0.5, 1.0);
-                    other.d2.restrict_v_in_place(0.5, 1.0);
+                    restrict_net_v_in_place(&mut cell.d1, nv, 0.0, 0.5);
+                    restrict_net_v_in_place(&mut cell.d2, nv, 0.0, 0.5);
+                    restrict_net_v_in_place(&mut other.d1, nv, 0.5, 1.0);
+                    restrict_net_v_in_place(&mut other.d2, nv, 0.5, 1.0);
                     let mid = 0.5 * (cell.v[0] + cell.v[1]);
                     cell.v[1] = mid;
                     other.v[0] = mid;
@@ -490,8 +539,14 @@ impl PreparedSurface {
         let mut hits: Vec<RayHit> = Vec::new();
         let mut scratch: Vec<RayHit> = Vec::new();
         self.bvh.traverse(&ray.origin, &inv, tol, f64::INFINITY, |k, limit| -> Result<f64, QueryError> {
+            let pk = &self.patches[k];
+            // The patch's own box (the leaf's box holds two).
+            match ray_box(&ray.origin, &inv, &pk.lo, &pk.hi, tol) {
+                Some((t0, _)) if t0 <= limit => {}
+                _ => return Ok(limit),
+            }
             scratch.clear();
-            self.patches[k].hits(ray, &frame, tol, stats, &mut scratch)?;
+            pk.hits(ray, &frame, tol, stats, &mut scratch)?;
             let mut limit = limit;
             for h in scratch.drain(..) {
                 if h.distance >= -tol {

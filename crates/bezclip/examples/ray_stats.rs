@@ -1,0 +1,43 @@
+//! Prints the clipping counts and the time per ray of a primary-ray image of
+//! the teapot (one core): `cargo run --release -p bezclip --example ray_stats`.
+#![allow(missing_docs)]
+use bezclip::query::raycast::raycast_surface::PreparedSurface;
+use bezclip::query::{QueryOptions, QueryStats};
+use bezclip::render::Camera;
+use bezclip::shape::Shape;
+use bezclip::surface::Surface;
+fn main() {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/teapot/teapot.json")).unwrap();
+    let doc = bezclip::document::parse(&text).unwrap();
+    let patches = doc
+        .shapes
+        .values()
+        .flat_map(|s| match s {
+            Shape::Surface(s) => s.patches.clone(),
+            _ => vec![],
+        })
+        .collect();
+    let s = PreparedSurface::new(&Surface { patches });
+    let cam = Camera { eye: [6.5, -8.0, 5.5], look_at: [0.2, 0.0, 1.4], up: [0.0, 0.0, 1.0], fov_deg: 32.0, width: 256, height: 192 };
+    let opts = QueryOptions::with_tolerance(1e-9);
+    let mut st = QueryStats::default();
+    let t = std::time::Instant::now();
+    let mut hits = 0;
+    for j in 0..cam.height {
+        for i in 0..cam.width {
+            if !s.hits(&cam.ray(i, j), false, &opts, &mut st).unwrap().is_empty() {
+                hits += 1;
+            }
+        }
+    }
+    let n = (cam.width * cam.height) as f64;
+    println!(
+        "{} rays in {:?}: {:.2} µs a ray; {hits} hits; per ray {:.2} clips, {:.2} subdivisions, {:.2} Newton steps",
+        n,
+        t.elapsed(),
+        t.elapsed().as_secs_f64() * 1e6 / n,
+        st.clips as f64 / n,
+        st.subdivisions as f64 / n,
+        st.newton_steps as f64 / n
+    );
+}
