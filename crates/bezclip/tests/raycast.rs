@@ -455,3 +455,34 @@ fn the_document_takes_all_and_checks_it() {
     assert!(out["results"][0].get("distance").is_none());
     assert_eq!(out["results"][1]["hits"], serde_json::json!([]));
 }
+
+#[test]
+fn net_helpers_agree_with_the_bernstein2_methods() {
+    use bezclip::bernstein::bivariate::{net_mean_gradient, restrict_net_u_in_place, restrict_net_v_in_place, Bernstein2};
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    for (m, n) in [(1, 1), (3, 3), (2, 5), (4, 1)] {
+        let c: Vec<f64> = (0..(m + 1) * (n + 1)).map(|_| rng.gen_range(-1.0..1.0)).collect();
+        let p = Bernstein2::new(m, n, c.clone());
+        let (a, b) = (0.2, 0.7);
+        // Each against direct evaluation: p restricted to [a, b] in u at (s, t) is p(a + s(b - a), t).
+        let mut cu = c.clone();
+        restrict_net_u_in_place(&mut cu, n + 1, a, b);
+        let mut cv = c.clone();
+        restrict_net_v_in_place(&mut cv, n + 1, a, b);
+        let (pu, pv) = (Bernstein2::new(m, n, cu), Bernstein2::new(m, n, cv));
+        for (s, t) in [(0.0, 0.0), (0.3, 0.9), (1.0, 0.5), (0.6, 0.1)] {
+            assert!((pu.eval(s, t) - p.eval(a + s * (b - a), t)).abs() < 1e-14);
+            assert!((pv.eval(s, t) - p.eval(s, a + t * (b - a))).abs() < 1e-14);
+        }
+        // The mean gradient is (∫∫ p_u, ∫∫ p_v): by a midpoint rule on a fine grid of differences.
+        let (gu, gv) = net_mean_gradient(&c, m, n);
+        let k = 400;
+        let (mut su, mut sv) = (0.0, 0.0);
+        for j in 0..k {
+            let t = (j as f64 + 0.5) / k as f64;
+            su += (p.eval(1.0, t) - p.eval(0.0, t)) / k as f64;
+            sv += (p.eval(t, 1.0) - p.eval(t, 0.0)) / k as f64;
+        }
+        assert!((gu - su).abs() < 1e-5 && (gv - sv).abs() < 1e-5, "{gu} {su} {gv} {sv}");
+    }
+}

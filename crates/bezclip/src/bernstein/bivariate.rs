@@ -518,6 +518,41 @@ pub fn dot(x: &[Bernstein2], y: &[Bernstein2]) -> Bernstein2 {
     Bernstein2::new(m, n, c)
 }
 
+/// Restricts, in u, the polynomial of a row-major net kept outside a
+/// [`Bernstein2`] (rows of `len` coefficients, one row per u index) to
+/// \[a, b\] ⊆ \[0, 1\], in place: what [`Bernstein2::restrict_u_in_place`]
+/// does, for callers that keep their nets in fixed-size buffers (the ray
+/// kernel's cells).
+pub fn restrict_net_u_in_place(c: &mut [f64], len: usize, a: f64, b: f64) {
+    if (a <= 0.0 && b >= 1.0) || c.len() <= len {
+        return;
+    }
+    restrict_rows(c, len, a, b);
+}
+
+/// Restricts, in v, the polynomial of a row-major net (rows of `len`
+/// coefficients) to \[a, b\] ⊆ \[0, 1\], in place: each row restricted as a
+/// univariate polynomial ([`super::restrict_in_place`]).
+pub fn restrict_net_v_in_place(c: &mut [f64], len: usize, a: f64, b: f64) {
+    if (a <= 0.0 && b >= 1.0) || len <= 1 {
+        return;
+    }
+    for row in c.chunks_mut(len) {
+        super::restrict_in_place(row, a, b);
+    }
+}
+
+/// The mean of (∂p/∂u, ∂p/∂v) over the square for a row-major net of
+/// degrees (m, n) kept outside a [`Bernstein2`] (see
+/// [`Bernstein2::mean_gradient`]: mean of the last row minus mean of the
+/// first, likewise for the columns).
+pub fn net_mean_gradient(c: &[f64], m: usize, n: usize) -> (f64, f64) {
+    let nv = n + 1;
+    let pu = if m == 0 { 0.0 } else { (c[m * nv..].iter().sum::<f64>() - c[..nv].iter().sum::<f64>()) / nv as f64 };
+    let pv = if n == 0 { 0.0 } else { (0..=m).map(|i| c[i * nv + n] - c[i * nv]).sum::<f64>() / (m + 1) as f64 };
+    (pu, pv)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -581,39 +616,4 @@ mod tests {
             assert!((e.eval(u, v) - p.eval(u, v)).abs() < 1e-12);
         }
     }
-}
-
-/// Restricts, in u, the polynomial of a row-major net kept outside a
-/// [`Bernstein2`] (rows of `len` coefficients, one row per u index) to
-/// \[a, b\] ⊆ \[0, 1\], in place: what [`Bernstein2::restrict_u_in_place`]
-/// does, for callers that keep their nets in fixed-size buffers (the ray
-/// kernel's cells).
-pub fn restrict_net_u_in_place(c: &mut [f64], len: usize, a: f64, b: f64) {
-    if (a <= 0.0 && b >= 1.0) || c.len() <= len {
-        return;
-    }
-    restrict_rows(c, len, a, b);
-}
-
-/// Restricts, in v, the polynomial of a row-major net (rows of `len`
-/// coefficients) to \[a, b\] ⊆ \[0, 1\], in place: each row restricted as a
-/// univariate polynomial ([`super::restrict_in_place`]).
-pub fn restrict_net_v_in_place(c: &mut [f64], len: usize, a: f64, b: f64) {
-    if (a <= 0.0 && b >= 1.0) || len <= 1 {
-        return;
-    }
-    for row in c.chunks_mut(len) {
-        super::restrict_in_place(row, a, b);
-    }
-}
-
-/// The mean of (∂p/∂u, ∂p/∂v) over the square for a row-major net of
-/// degrees (m, n) kept outside a [`Bernstein2`] (see
-/// [`Bernstein2::mean_gradient`]: mean of the last row minus mean of the
-/// first, likewise for the columns).
-pub fn net_mean_gradient(c: &[f64], m: usize, n: usize) -> (f64, f64) {
-    let nv = n + 1;
-    let pu = if m == 0 { 0.0 } else { (c[m * nv..].iter().sum::<f64>() - c[..nv].iter().sum::<f64>()) / nv as f64 };
-    let pv = if n == 0 { 0.0 } else { (0..=m).map(|i| c[i * nv + n] - c[i * nv]).sum::<f64>() / (m + 1) as f64 };
-    (pu, pv)
 }

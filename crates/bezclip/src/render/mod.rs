@@ -243,12 +243,12 @@ fn check_camera(root: &Value, problems: &mut Vec<Problem>) -> Option<Camera> {
     let (eye, look_at, up, fov_deg, width, height) = (eye?, look_at?, up?, fov?, width?, height?);
     let view = math::sub(&look_at, &eye);
     let vn = math::norm(&view);
-    if !(vn > 0.0) || !vn.is_finite() {
+    if vn == 0.0 || !vn.is_finite() {
         problems.push(problem("camera.look_at", "must differ from camera.eye".into()));
         return None;
     }
     let un = math::norm(&up);
-    if !(un > 0.0) || math::norm(&math::cross(&view, &up)) <= 1e-9 * vn * un {
+    if un == 0.0 || math::norm(&math::cross(&view, &up)) <= 1e-9 * vn * un {
         problems.push(problem("camera.up", "must be non-zero and not parallel to the view direction (look_at - eye)".into()));
         return None;
     }
@@ -275,6 +275,9 @@ impl Target<'_> {
         Ok(hits.into_iter().next())
     }
 }
+
+/// One image row handed to a thread: its index, pixels and depths.
+type RowSlot<'a> = (usize, &'a mut [u8], &'a mut [f64]);
 
 /// Renders the scene with `threads` threads (0: all cores).
 pub fn render(scene: &Scene, threads: usize) -> (Image, RenderStats) {
@@ -307,7 +310,7 @@ pub fn render(scene: &Scene, threads: usize) -> (Image, RenderStats) {
     const BAND: usize = 4;
     let mut stats = RenderStats::default();
     {
-        let mut per_thread: Vec<Vec<(usize, &mut [u8], &mut [f64])>> = (0..threads).map(|_| Vec::new()).collect();
+        let mut per_thread: Vec<Vec<RowSlot>> = (0..threads).map(|_| Vec::new()).collect();
         for (j, (row, drow)) in rgb.chunks_mut(3 * w).zip(depth.chunks_mut(w)).enumerate() {
             per_thread[(j / BAND) % threads].push((j, row, drow));
         }

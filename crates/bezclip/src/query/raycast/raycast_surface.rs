@@ -181,7 +181,7 @@ impl PreparedPatch {
                 });
             let (point, normal) = self.point_and_normal(p.u, p.v);
             let grazing = math::dot(&normal, &ray.direction).abs() <= GRAZING_COS;
-            let tangent = !(same && !grazing);
+            let tangent = !same || grazing;
             let mut at = Place::at(point);
             let [su, sv] = self.patch.to_surface_params(p.u, p.v);
             at.param = smallvec::smallvec![su, sv];
@@ -437,7 +437,7 @@ fn polish(d1: &Bernstein2, d2: &Bernstein2, c: &Candidate, ptol: [f64; 2], stats
         let (f, fu, fv) = d1.eval_with_gradient(u, v);
         let (g, gu, gv) = d2.eval_with_gradient(u, v);
         let det = fu * gv - fv * gu;
-        if !(det.abs() > 0.0) || !det.is_finite() {
+        if det == 0.0 || !det.is_finite() {
             break;
         }
         stats.newton_steps += 1;
