@@ -5,7 +5,7 @@
 //! - [`raycast_surface`]: rational Bézier patches and many-patch models, by
 //!   the Bézier clipping of Nishita, Sederberg and Kakimoto 1990 (the ray
 //!   as two planes; clip in u, then v), patches found through a private
-//!   bounding-volume hierarchy ([`bvh`]);
+//!   bounding-volume hierarchy (`bvh`, private);
 //! - [`raycast_mesh`]: triangle meshes (Möller–Trumbore);
 //! - [`raycast_metaballs`]: metaballs (Nishita and Nakamae 1994: the field
 //!   along the ray is a degree-6 Bernstein polynomial per span);
@@ -69,7 +69,7 @@ impl UnitRay {
 pub struct RayHit {
     /// Distance along the ray (>= 0).
     pub distance: f64,
-    /// The place on the shape: `param` [u, v] on a surface, [t] on a curve,
+    /// The place on the shape: `param` \[u, v\] on a surface, \[t\] on a curve,
     /// none elsewhere; `tangent` true where the ray touches without crossing.
     pub at: Place,
     /// Unit normal of the shape there (the side it faces is the shape's:

@@ -52,7 +52,7 @@
 //!
 //! # Many patches
 //! [`PreparedSurface`] keeps each patch's numerators and a BVH of the
-//! control-net boxes ([`super::bvh`]); the patches are visited nearest box
+//! control-net boxes (`bvh`, private to the ray module); the patches are visited nearest box
 //! first, and a first-hit query skips boxes beyond the best hit.
 //!
 //! Reference: T. Nishita, T. W. Sederberg, M. Kakimoto, "Ray tracing
