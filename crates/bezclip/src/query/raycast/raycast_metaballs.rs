@@ -9,11 +9,14 @@
 //!
 //! ```text
 //! s_i(τ) = Σ_c ((P(a) - c)_c / R + τ (b - a) D_c / R)²     (toolkit dot: degree 2)
-//! F(τ) - T = Σ_{i active} q_i f(s_i(τ)) - T                (toolkit compose: degree 6)
+//! F(τ) - T = Σ_{i active} q_i f(s_i(τ)) - T                (degree 6)
 //! ```
 //!
-//! with f the cubic profile of FORMAT.md: one degree-6 Bernstein polynomial
-//! per span, the overlaps added. Its zeros are found by the clipping
+//! with f the cubic profile of FORMAT.md, f = B₀³ + (5/27)·B₁³ =
+//! (1 - s)²·(1 - 4s/9), composed with s_i as two toolkit products of
+//! quadratics ([`profile_along`]; the same polynomial as the toolkit's
+//! `compose`, at a sixth of its work): one degree-6 Bernstein polynomial per
+//! span, the overlaps added. Its zeros are found by the clipping
 //! solver (a touching is one zero with `tangent: true`); a first-hit query
 //! stops at the first span with a zero. A span whose positive strengths add
 //! up to less than T holds no zero and is skipped.
@@ -30,11 +33,10 @@
 //! doi:10.1111/1467-8659.1330271.
 
 use super::{finish_hits, RayHit, UnitRay};
-use crate::bernstein::compose::compose;
 use crate::bernstein::{dot, Bernstein};
 use crate::clip::{find_roots, RootOptions};
 use crate::math;
-use crate::query::touches::touches_curve_metaballs::{field_derivatives, field_profile, first_order_gap, FIELD_SLOPE_BOUND};
+use crate::query::touches::touches_curve_metaballs::{field_derivatives, first_order_gap, FIELD_SLOPE_BOUND};
 use crate::query::{Place, QueryError, QueryOptions, QueryStats};
 use crate::shape::Metaballs;
 
@@ -76,7 +78,6 @@ pub fn raycast_metaballs_hits(
     cuts.sort_by(|a, b| a.total_cmp(b));
     cuts.dedup();
     stats.subdivisions += cuts.len().saturating_sub(2) as u64;
-    let f = field_profile();
     let threshold = mb.threshold;
     let mut hits: Vec<RayHit> = Vec::new();
     for w in cuts.windows(2) {
@@ -86,7 +87,7 @@ pub fn raycast_metaballs_hits(
         }
         let mid = 0.5 * (a + b);
         let active = sup.iter().filter(|s| s.0 <= mid && mid <= s.1).map(|s| s.2);
-        let mut g = Bernstein::constant(-threshold, 0);
+        let mut g = Bernstein::constant(-threshold, 6);
         let mut slope = 0.0;
         let mut positive = 0.0;
         for i in active {
@@ -96,7 +97,7 @@ pub fn raycast_metaballs_hits(
             let r = ball.radius;
             let lin: [Bernstein; 3] = std::array::from_fn(|c| Bernstein::new(&[p0[c] / r, p1[c] / r]));
             let s = dot(&lin, &lin);
-            g = g.add_scaled(&compose(&f, &s), ball.strength);
+            g = g.add_scaled(&profile_along(&s), ball.strength);
             slope += ball.strength.abs() * FIELD_SLOPE_BOUND / r;
             positive += ball.strength.max(0.0);
         }
@@ -126,6 +127,14 @@ pub fn raycast_metaballs_hits(
     Ok(hits)
 }
 
+/// f(s(τ)) for FORMAT.md's profile f(s) = (1 - s)²·(1 - 4s/9) and a
+/// quadratic s: two toolkit products (degree 6).
+pub fn profile_along(s: &Bernstein) -> Bernstein {
+    let one_minus = s.scale(-1.0).shift(1.0);
+    let tail = s.scale(-4.0 / 9.0).shift(1.0);
+    one_minus.square().mul(&tail)
+}
+
 /// The hit at distance t; the normal is -∇F/|∇F| (outward from the solid).
 fn metaball_hit(ray: &UnitRay, mb: &Metaballs, t: f64, tangent: bool) -> RayHit {
     let point = ray.at(t);
@@ -135,4 +144,22 @@ fn metaball_hit(ray: &UnitRay, mb: &Metaballs, t: f64, tangent: bool) -> RayHit 
     let mut at = Place::at(point);
     at.tangent = Some(tangent);
     RayHit { distance: t, at, normal }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bernstein::compose::compose;
+    use crate::query::touches::touches_curve_metaballs::field_profile;
+
+    #[test]
+    fn the_factored_profile_is_the_composition() {
+        let s = Bernstein::new(&[0.9, -0.3, 0.6]);
+        let a = profile_along(&s);
+        let b = compose(&field_profile(), &s);
+        assert_eq!(a.degree(), b.degree());
+        for (x, y) in a.coeffs().iter().zip(b.coeffs()) {
+            assert!((x - y).abs() < 1e-15, "{x} {y}");
+        }
+    }
 }
