@@ -486,3 +486,137 @@ fn net_helpers_agree_with_the_bernstein2_methods() {
         assert!((gu - su).abs() < 1e-5 && (gv - sv).abs() < 1e-5, "{gu} {su} {gv} {sv}");
     }
 }
+
+/// S(u, v) of a rational patch by direct sums of the Bernstein basis (no de Casteljau).
+fn direct_eval(p: &[Vec<V3>], w: &[Vec<f64>], u: f64, v: f64) -> V3 {
+    let bern = |n: usize, i: usize, t: f64| {
+        let c = (0..i).fold(1.0, |acc, k| acc * (n - k) as f64 / (k + 1) as f64);
+        c * t.powi(i as i32) * (1.0 - t).powi((n - i) as i32)
+    };
+    let (m, n) = (p.len() - 1, p[0].len() - 1);
+    let (mut x, mut den) = ([0.0; 3], 0.0);
+    for i in 0..=m {
+        for j in 0..=n {
+            let b = bern(m, i, u) * bern(n, j, v) * w[i][j];
+            den += b;
+            for c in 0..3 {
+                x[c] += b * p[i][j][c];
+            }
+        }
+    }
+    [x[0] / den, x[1] / den, x[2] / den]
+}
+
+#[test]
+fn random_rational_bicubics_against_a_tessellation_polished_by_newton() {
+    let mut rng = ChaCha8Rng::seed_from_u64(77);
+    let (mut compared, mut hits) = (0, 0);
+    for case in 0..12 {
+        let p: Vec<Vec<V3>> = (0..4)
+            .map(|i| {
+                (0..4)
+                    .map(|j| {
+                        [i as f64 / 3.0 + rng.gen_range(-0.1..0.1), j as f64 / 3.0 + rng.gen_range(-0.1..0.1), rng.gen_range(-0.4..0.4)]
+                    })
+                    .collect()
+            })
+            .collect();
+        let w: Vec<Vec<f64>> = (0..4).map(|_| (0..4).map(|_| rng.gen_range(0.5..2.0)).collect()).collect();
+        let surf = Shape::Surface(Surface::from_bezier(RationalBezierSurface::new(&p, Some(&w))));
+        let k = 96;
+        let grid: Vec<Vec<V3>> =
+            (0..=k).map(|i| (0..=k).map(|j| direct_eval(&p, &w, i as f64 / k as f64, j as f64 / k as f64)).collect()).collect();
+        for _ in 0..40 {
+            let o =
+                [rng.gen_range(-1.0..2.0), rng.gen_range(-1.0..2.0), rng.gen_range(1.5..3.0) * if rng.gen_bool(0.5) { 1.0 } else { -1.0 }];
+            let target = [rng.gen_range(0.0..1.0), rng.gen_range(0.0..1.0), rng.gen_range(-0.3..0.3)];
+            let d = unit(&[target[0] - o[0], target[1] - o[1], target[2] - o[2]]);
+            // Approximate hits on the tessellation, then Newton on S(u, v) - O - tD = 0.
+            let mut approx: Vec<(f64, f64, f64)> = Vec::new();
+            for i in 0..k {
+                for j in 0..k {
+                    for tri in [[(i, j), (i + 1, j), (i + 1, j + 1)], [(i, j), (i + 1, j + 1), (i, j + 1)]] {
+                        let q: Vec<V3> = tri.iter().map(|&(a, b)| grid[a][b]).collect();
+                        let e1 = [q[1][0] - q[0][0], q[1][1] - q[0][1], q[1][2] - q[0][2]];
+                        let e2 = [q[2][0] - q[0][0], q[2][1] - q[0][1], q[2][2] - q[0][2]];
+                        let pv = [d[1] * e2[2] - d[2] * e2[1], d[2] * e2[0] - d[0] * e2[2], d[0] * e2[1] - d[1] * e2[0]];
+                        let det = dot(&e1, &pv);
+                        if det.abs() < 1e-14 {
+                            continue;
+                        }
+                        let s = [o[0] - q[0][0], o[1] - q[0][1], o[2] - q[0][2]];
+                        let b1 = dot(&s, &pv) / det;
+                        let qv = [s[1] * e1[2] - s[2] * e1[1], s[2] * e1[0] - s[0] * e1[2], s[0] * e1[1] - s[1] * e1[0]];
+                        let b2 = dot(&d, &qv) / det;
+                        if b1 < 0.0 || b2 < 0.0 || b1 + b2 > 1.0 {
+                            continue;
+                        }
+                        let t = dot(&e2, &qv) / det;
+                        let uv = |c: usize| (tri[c].0 as f64 / k as f64, tri[c].1 as f64 / k as f64);
+                        let (u0, v0) = uv(0);
+                        let (u1, v1) = uv(1);
+                        let (u2, v2) = uv(2);
+                        approx.push((t, u0 + b1 * (u1 - u0) + b2 * (u2 - u0), v0 + b1 * (v1 - v0) + b2 * (v2 - v0)));
+                    }
+                }
+            }
+            let mut exact: Vec<(f64, f64, f64, f64)> = Vec::new(); // (t, u, v, |N·D|)
+            let mut doubtful = false;
+            for (mut t, mut u, mut v) in approx {
+                let h = 1e-6;
+                let mut cosine = 1.0;
+                for _ in 0..30 {
+                    let s0 = direct_eval(&p, &w, u, v);
+                    let f = [s0[0] - o[0] - t * d[0], s0[1] - o[1] - t * d[1], s0[2] - o[2] - t * d[2]];
+                    let su = direct_eval(&p, &w, u + h, v);
+                    let sm = direct_eval(&p, &w, u - h, v);
+                    let sv = direct_eval(&p, &w, u, v + h);
+                    let sn = direct_eval(&p, &w, u, v - h);
+                    let cu: V3 = std::array::from_fn(|c| (su[c] - sm[c]) / (2.0 * h));
+                    let cv: V3 = std::array::from_fn(|c| (sv[c] - sn[c]) / (2.0 * h));
+                    let nrm = unit(&[cu[1] * cv[2] - cu[2] * cv[1], cu[2] * cv[0] - cu[0] * cv[2], cu[0] * cv[1] - cu[1] * cv[0]]);
+                    cosine = dot(&nrm, &d).abs();
+                    // Solve [cu cv -d] (du, dv, dt) = -f by Cramer's rule.
+                    let md = [-d[0], -d[1], -d[2]];
+                    let det3 = |a: &V3, b: &V3, c: &V3| {
+                        a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0])
+                    };
+                    let dd = det3(&[cu[0], cv[0], md[0]], &[cu[1], cv[1], md[1]], &[cu[2], cv[2], md[2]]);
+                    let nf = [-f[0], -f[1], -f[2]];
+                    let du = det3(&[nf[0], cv[0], md[0]], &[nf[1], cv[1], md[1]], &[nf[2], cv[2], md[2]]) / dd;
+                    let dv = det3(&[cu[0], nf[0], md[0]], &[cu[1], nf[1], md[1]], &[cu[2], nf[2], md[2]]) / dd;
+                    let dt = det3(&[cu[0], cv[0], nf[0]], &[cu[1], cv[1], nf[1]], &[cu[2], cv[2], nf[2]]) / dd;
+                    u += du;
+                    v += dv;
+                    t += dt;
+                }
+                if cosine < 0.05 || u < 0.01 || u > 0.99 || v < 0.01 || v > 0.99 || t < 0.01 {
+                    doubtful = true;
+                }
+                if !exact.iter().any(|e| (e.0 - t).abs() < 1e-7) {
+                    exact.push((t, u, v, cosine));
+                }
+            }
+            if doubtful {
+                continue; // near a silhouette, an edge or the origin: the tessellation cannot be trusted
+            }
+            exact.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let r = cast(Ray { origin: o, direction: d }, &surf, TOL, true);
+            let got = r.all.unwrap();
+            assert_eq!(
+                got.len(),
+                exact.len(),
+                "case {case}: o={o:?} d={d:?}: {:?} vs {exact:?}",
+                got.iter().map(|h| h.distance).collect::<Vec<_>>()
+            );
+            for (g, e) in got.iter().zip(&exact) {
+                assert!((g.distance - e.0).abs() <= TOL, "case {case}: {} vs {}", g.distance, e.0);
+                assert!((g.at.param[0] - e.1).abs() <= 1e-7 && (g.at.param[1] - e.2).abs() <= 1e-7);
+                assert_eq!(g.at.tangent, Some(false));
+            }
+            compared += 1;
+            hits += exact.len();
+        }
+    }
+    assert!(compared > 200 && hits > 100, "{compared} rays, {hits} hits");
+}
