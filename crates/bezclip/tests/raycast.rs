@@ -170,6 +170,19 @@ fn a_grazing_ray_touches_the_octant_once() {
         // ... hence within sqrt(2·r·2·tol) of the touching point along the ray.
         assert!((h.distance - 2.0).abs() <= (4.0 * TOL).sqrt() * 1.01, "{}", h.distance);
     }
+    // Random touching points and tangent directions, away from the octant's edges.
+    let mut rng = ChaCha8Rng::seed_from_u64(13);
+    for _ in 0..40 {
+        let q = unit(&[rng.gen_range(0.2..1.0), rng.gen_range(0.2..1.0), rng.gen_range(0.2..1.0)]);
+        let r = [rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0)];
+        let d = unit(&[r[0] - dot(&r, &q) * q[0], r[1] - dot(&r, &q) * q[1], r[2] - dot(&r, &q) * q[2]]);
+        let o = at(&q, &d, -2.0);
+        let hits = cast(Ray { origin: o, direction: d }, &surf, TOL, true).all.unwrap();
+        assert_eq!(hits.len(), 1, "q {q:?} d {d:?}: {hits:?}");
+        assert_eq!(hits[0].at.tangent, Some(true));
+        assert!((norm(&hits[0].at.point) - 1.0).abs() <= TOL);
+        assert!((hits[0].distance - 2.0).abs() <= (4.0 * TOL).sqrt() * 1.01, "{}", hits[0].distance);
+    }
     // Just outside: no hit; just inside (by 100 tol): two crossings.
     let d = unit(&[1.0, -1.0, 0.0]);
     let out = at(&at(&p, &p, 1e-6), &d, -2.0);

@@ -76,7 +76,13 @@ use crate::surface::{net_speeds, Surface, SurfacePatch};
 /// rounds of clipping; a touching a few dozen cells; 2^12 bounds the work
 /// on pathological input (a ray along a curve of zeros) and ends in a
 /// [`SolveError::TooManyPieces`].
-pub const MAX_RAY_CELLS: usize = 1 << 12;
+pub const MAX_RAY_CELLS: usize = 1 << 16;
+
+/// A clip by Nishita's combination alone that keeps at most this share of
+/// the cell is taken as it is (near a simple zero it keeps far less: the
+/// clipping converges quadratically); a weaker one is tightened by d₁ and
+/// d₂ themselves, which is what shrinks a cell at a touching.
+pub const STRONG_CLIP: f64 = 0.5;
 
 /// Newton steps polishing a candidate (quadratic convergence from a cell
 /// of the parameter tolerance needs one or two; 2^3 leaves room).
@@ -317,6 +323,9 @@ fn clip_dir(cell: &Cell, m: usize, n: usize, tols: [f64; 2], in_u: bool, a: f64,
         let e: Net = cell.d1.iter().zip(&cell.d2).map(|(x, y)| a * x + b * y).collect();
         let t = tols[0] * a.abs() + tols[1] * b.abs() + net_roundoff(&e, m, n);
         (l, h) = clip_net(&e, m, n, t, in_u)?;
+        if h - l <= STRONG_CLIP {
+            return Some((l, h));
+        }
     }
     let (l1, h1) = clip_net(&cell.d1, m, n, tols[0], in_u)?;
     let (l2, h2) = clip_net(&cell.d2, m, n, tols[1], in_u)?;
