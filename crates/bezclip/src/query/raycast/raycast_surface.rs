@@ -20,9 +20,10 @@
 //! d₂ is one-signed beyond its value tolerance. Otherwise u is clipped: with
 //! J the mean Jacobian of (d₁, d₂) on the cell, the combination
 //! e_u = ∂_v d₂·d₁ - ∂_v d₁·d₂ hardly depends on v (Nishita's line L_u in
-//! the (d₁, d₂) plane), and the hull of its net projected along v, together
-//! with those of d₁ and d₂, gives the u-interval
-//! ([`clip_envelope`]); then v likewise with e_v. A round that removes
+//! the (d₁, d₂) plane), and the hull of its net projected along v gives
+//! the u-interval ([`clip_envelope`]); where that keeps more than
+//! [`STRONG_CLIP`] of the cell, the hulls of d₁ and d₂ tighten it (at a
+//! touching they are what shrinks the cell). Then v likewise with e_v. A round that removes
 //! under [`MIN_CLIP_REDUCTION`] of both sides splits the cell across its
 //! larger side (in units of the parameter tolerance). A cell narrower than
 //! the parameter tolerance, or on which d₁ and d₂ are both within their
