@@ -603,7 +603,7 @@ fn random_rational_bicubics_against_a_tessellation_polished_by_newton() {
                     v += dv;
                     t += dt;
                 }
-                if cosine < 0.05 || u < 0.01 || u > 0.99 || v < 0.01 || v > 0.99 || t < 0.01 {
+                if cosine < 0.05 || !(0.01..=0.99).contains(&u) || !(0.01..=0.99).contains(&v) || t < 0.01 {
                     doubtful = true;
                 }
                 if !exact.iter().any(|e| (e.0 - t).abs() < 1e-7) {
