@@ -8,7 +8,8 @@
 //! - [`shape`]: the round things (spheres, ellipsoids, metaballs, planes, lines);
 //! - [`query`]: every FORMAT.md question, each built from the three above;
 //! - [`motion`]: projectiles as exact quadratic Bézier paths, bouncing balls;
-//! - [`document`]: FORMAT.md documents in and out (validation included).
+//! - [`document`]: FORMAT.md documents in and out (validation included);
+//! - [`render`]: ray-traced pictures of a document (an RGB buffer; no I/O).
 
 pub mod batch;
 pub mod bernstein;
@@ -18,5 +19,6 @@ pub mod document;
 pub mod math;
 pub mod motion;
 pub mod query;
+pub mod render;
 pub mod shape;
 pub mod surface;

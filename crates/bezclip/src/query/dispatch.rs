@@ -62,6 +62,8 @@ pub enum Answer {
     Touches(TouchesResult),
     /// Of `first_contact`.
     FirstContact(first_contact::FirstContactResult),
+    /// Of `raycast`.
+    Raycast(raycast::RaycastResult),
 }
 
 /// True when a kernel exists for `op` on (a, b); the document checker uses
@@ -191,6 +193,7 @@ fn route(op: Op, a: &Shape, b: &Shape, opts: &QueryOptions, stats: &mut QuerySta
         (Op::Distance, S::Surface(f), S::TriangleMesh(m)) => go!(Distance, distance_surface_mesh::distance_surface_mesh(f, m, opts, stats)),
         (Op::Distance, S::TriangleMesh(m), S::Surface(f)) => go!(Distance, distance_surface_mesh::distance_mesh_surface(m, f, opts, stats)),
         (Op::Touches, S::Surface(f), S::TriangleMesh(m)) => quick!(touches_surface_mesh::touches_surface_mesh(f, m, opts)),
+        (Op::Raycast, S::Ray(r), t) if raycast::supports_target(t) => go!(Raycast, raycast::raycast(r, t, opts, stats)),
         _ => {}
     }
     Err(QueryError::Unsupported { op: op.as_str().into(), a: a.type_name().into(), b: b.type_name().into() })
