@@ -3,7 +3,7 @@
 //! `bezclip::document::bounce`) and prints its flights, contacts and a
 //! plottable trajectory as JSON.
 
-use std::io::{self, Read, Write};
+use std::io::{self, Write};
 use std::process::ExitCode;
 
 use bezclip::document::bounce::{bounces_json, parse_bounce, simulate_scene};
@@ -48,17 +48,10 @@ pub(crate) fn bounce(args: &[String]) -> ExitCode {
     let Some(file) = file else {
         return crate::usage_error("bounce needs a FILE (or - to read standard input)");
     };
-    let source = if file == "-" { "<stdin>" } else { file };
-    let mut text = String::new();
-    let read = if file == "-" {
-        io::stdin().lock().read_to_string(&mut text).map(|_| ())
-    } else {
-        std::fs::read_to_string(file).map(|t| text = t)
+    let (text, source) = match crate::read_input(file) {
+        Ok(read) => read,
+        Err(code) => return code,
     };
-    if let Err(e) = read {
-        eprintln!("{source}: cannot read: {e}");
-        return ExitCode::from(2);
-    }
     let scene = match parse_bounce(&text) {
         Ok(s) => s,
         Err(errors) => {

@@ -172,29 +172,11 @@ fn query(args: &[String]) -> ExitCode {
     let Some(file) = file else {
         return usage_error("query needs a FILE (or - to read standard input)");
     };
-    let source = if file == "-" { "<stdin>" } else { file };
-
-    let bytes = if file == "-" {
-        let mut buf = Vec::new();
-        io::stdin().lock().read_to_end(&mut buf).map(|_| buf)
-    } else {
-        std::fs::read(file)
+    let (text, source) = match read_input(file) {
+        Ok(read) => read,
+        Err(code) => return code,
     };
-    let bytes = match bytes {
-        Ok(b) => b,
-        Err(e) => {
-            eprintln!("{source}: cannot read: {e}");
-            return ExitCode::from(BAD_INPUT);
-        }
-    };
-    let text = match std::str::from_utf8(&bytes) {
-        Ok(t) => t,
-        Err(e) => {
-            let (line, column) = line_column(&bytes[..e.valid_up_to()]);
-            eprintln!("{source}:{line}:{column}: not UTF-8 text");
-            return ExitCode::from(BAD_INPUT);
-        }
-    };
+    let text = text.as_str();
 
     let doc = match document::parse(text) {
         Ok(d) => d,
@@ -266,19 +248,9 @@ fn render(args: &[String]) -> ExitCode {
     let (Some(file), Some(out)) = (scene, out) else {
         return usage_error("render needs a SCENE and -o OUT.png");
     };
-    let source = if file == "-" { "<stdin>" } else { file };
-    let text = if file == "-" {
-        let mut s = String::new();
-        io::stdin().lock().read_to_string(&mut s).map(|_| s)
-    } else {
-        std::fs::read_to_string(file)
-    };
-    let text = match text {
-        Ok(t) => t,
-        Err(e) => {
-            eprintln!("{source}: cannot read: {e}");
-            return ExitCode::from(BAD_INPUT);
-        }
+    let (text, source) = match read_input(file) {
+        Ok(read) => read,
+        Err(code) => return code,
     };
     let scene = match bezclip::render::parse_scene(&text) {
         Ok(s) => s,
@@ -311,6 +283,29 @@ fn write_png(path: &str, image: &bezclip::render::Image) -> Result<(), Box<dyn s
     w.write_image_data(&image.rgb)?;
     w.finish()?;
     Ok(())
+}
+
+/// The text of FILE (standard input for `-`) and its name for messages; on
+/// failure the problem line is printed (a file that cannot be read, or is
+/// not UTF-8: with the line and column of the first bad byte) and the exit
+/// status for bad input returned.
+pub(crate) fn read_input(file: &str) -> Result<(String, &str), ExitCode> {
+    let source = if file == "-" { "<stdin>" } else { file };
+    let bytes = if file == "-" {
+        let mut buf = Vec::new();
+        io::stdin().lock().read_to_end(&mut buf).map(|_| buf)
+    } else {
+        std::fs::read(file)
+    };
+    let bytes = bytes.map_err(|e| {
+        eprintln!("{source}: cannot read: {e}");
+        ExitCode::from(BAD_INPUT)
+    })?;
+    String::from_utf8(bytes).map(|text| (text, source)).map_err(|e| {
+        let (line, column) = line_column(&e.as_bytes()[..e.utf8_error().valid_up_to()]);
+        eprintln!("{source}:{line}:{column}: not UTF-8 text");
+        ExitCode::from(BAD_INPUT)
+    })
 }
 
 /// 1-based line and column (in characters) just after `prefix`.
@@ -373,23 +368,9 @@ fn check(args: &[String]) -> ExitCode {
     let Some(file) = file else {
         return usage_error("check needs a SCENE file (or - to read standard input)");
     };
-    let source = if file == "-" { "<stdin>" } else { file };
-    let bytes = if file == "-" {
-        let mut buf = Vec::new();
-        io::stdin().lock().read_to_end(&mut buf).map(|_| buf)
-    } else {
-        std::fs::read(file)
-    };
-    let text = match bytes.map(String::from_utf8) {
-        Ok(Ok(t)) => t,
-        Ok(Err(_)) => {
-            eprintln!("{source}: not UTF-8 text");
-            return ExitCode::from(BAD_INPUT);
-        }
-        Err(e) => {
-            eprintln!("{source}: cannot read: {e}");
-            return ExitCode::from(BAD_INPUT);
-        }
+    let (text, source) = match read_input(file) {
+        Ok(read) => read,
+        Err(code) => return code,
     };
     let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
     let parsed = match serde_json::from_str::<serde_json::Value>(text) {
