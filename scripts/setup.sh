@@ -15,3 +15,9 @@ for doc in examples/*.json; do
 done
 bash scripts/setup_python.sh
 bash scripts/setup_web.sh || echo "setup.sh: the web playground did not build (see above); the CLI is ready"
+# Run from a terminal (not CI), the set-up ends by serving the playground on
+# 127.0.0.1 (Ctrl-C stops it); BEZCLIP_NO_SERVE=1 skips that.
+if [ -t 1 ] && [ -z "${CI:-}" ] && [ "${BEZCLIP_NO_SERVE:-0}" != 1 ] && [ -f web/dist/index.html ]; then
+  echo "== the playground: http://127.0.0.1:${PORT:-5173}/ (Ctrl-C to stop)"
+  exec bash scripts/serve_web.sh
+fi
