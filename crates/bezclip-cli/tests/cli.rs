@@ -34,7 +34,10 @@ fn file(name: &str, text: &str) -> PathBuf {
 
 fn run_with_stdin(args: &[&str], stdin: &str) -> Output {
     let mut child = bezclip().args(args).stdin(Stdio::piped()).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
-    child.stdin.take().unwrap().write_all(stdin.as_bytes()).unwrap();
+    // The command may exit before it reads (a usage error): a closed pipe is not the test's failure.
+    if let Err(e) = child.stdin.take().unwrap().write_all(stdin.as_bytes()) {
+        assert_eq!(e.kind(), std::io::ErrorKind::BrokenPipe, "{e}");
+    }
     child.wait_with_output().unwrap()
 }
 
