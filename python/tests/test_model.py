@@ -125,7 +125,7 @@ def test_bad_models():
 
 
 def test_the_gil_is_released_during_a_batch(teapot):
-    pts, *_ = bezclip.noisy_points(teapot.faces, 600, sigma=0.05, seed=11)
+    pts, *_ = bezclip.noisy_points(teapot.faces, 6000, sigma=0.05, seed=11)
     window = {}
 
     def work():
