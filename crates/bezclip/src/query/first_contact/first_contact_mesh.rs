@@ -19,7 +19,8 @@ use super::FirstContactResult;
 /// The point of triangle (a, b, c) nearest to p: the closed form by the
 /// Voronoi regions of the vertices, the edges and the face (barycentric
 /// coordinates from dot products; exact up to roundoff). A degenerate
-/// triangle (collinear vertices) is handled by its edges.
+/// triangle (collinear or coincident vertices) is handled by its edges:
+/// an edge's region is taken only where its length is not zero.
 pub fn closest_point_on_triangle(p: &Vec3, a: &Vec3, b: &Vec3, c: &Vec3) -> Vec3 {
     let ab = math::sub(b, a);
     let ac = math::sub(c, a);
@@ -36,7 +37,7 @@ pub fn closest_point_on_triangle(p: &Vec3, a: &Vec3, b: &Vec3, c: &Vec3) -> Vec3
         return *b;
     }
     let vc = d1 * d4 - d3 * d2;
-    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 && d1 - d3 > 0.0 {
         return math::add_scaled(a, &ab, d1 / (d1 - d3));
     }
     let cp = math::sub(p, c);
@@ -46,11 +47,11 @@ pub fn closest_point_on_triangle(p: &Vec3, a: &Vec3, b: &Vec3, c: &Vec3) -> Vec3
         return *c;
     }
     let vb = d5 * d2 - d1 * d6;
-    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 && d2 - d6 > 0.0 {
         return math::add_scaled(a, &ac, d2 / (d2 - d6));
     }
     let va = d3 * d6 - d5 * d4;
-    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 && (d4 - d3) + (d5 - d6) > 0.0 {
         let bc = math::sub(c, b);
         return math::add_scaled(b, &bc, (d4 - d3) / ((d4 - d3) + (d5 - d6)));
     }
@@ -149,4 +150,30 @@ pub fn first_contact_mesh(
         b: "triangle_mesh without triangles".into(),
     })?;
     Ok(FirstContactResult::miss(gap.max(0.0), at))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn degenerate_triangles_give_the_nearest_point_of_their_edges() {
+        // Two coincident vertices: the triangle is the segment (1,0,0)-(0,1,0).
+        let (a, b, c) = ([1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]);
+        for p in [[0.5, 0.5, 2.0], [2.0, -1.0, 0.0], [0.0, 2.0, 1.0], [1.0, 0.0, 0.0]] {
+            // Independent reference: the segment's closed form.
+            let t = (((p[0] - 1.0) * -1.0 + p[1]) / 2.0f64).clamp(0.0, 1.0);
+            let want = [1.0 - t, t, 0.0];
+            for got in [
+                closest_point_on_triangle(&p, &a, &b, &c),
+                closest_point_on_triangle(&p, &c, &a, &b),
+                closest_point_on_triangle(&p, &b, &c, &a),
+            ] {
+                assert!(math::dist(&got, &want) < 1e-15, "{p:?}: {got:?} vs {want:?}");
+            }
+        }
+        // All three vertices equal: the point itself.
+        let q = closest_point_on_triangle(&[3.0, 1.0, 0.0], &a, &a, &a);
+        assert_eq!(q, a);
+    }
 }
