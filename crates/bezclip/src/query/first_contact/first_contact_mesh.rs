@@ -162,7 +162,7 @@ mod tests {
         let (a, b, c) = ([1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]);
         for p in [[0.5, 0.5, 2.0], [2.0, -1.0, 0.0], [0.0, 2.0, 1.0], [1.0, 0.0, 0.0]] {
             // Independent reference: the segment's closed form.
-            let t = (((p[0] - 1.0) * -1.0 + p[1]) / 2.0f64).clamp(0.0, 1.0);
+            let t = ((1.0 - p[0] + p[1]) / 2.0f64).clamp(0.0, 1.0);
             let want = [1.0 - t, t, 0.0];
             for got in [
                 closest_point_on_triangle(&p, &a, &b, &c),
