@@ -529,6 +529,43 @@ fn surface_clearance_matches_dense_sampling() {
     assert_hit(&first_contact(&swept, &Shape::Surface(bump()), TOL), t_ref, 1e-7, "bump");
 }
 
+/// Straight paths onto the bump from head-on to grazing, and just past it:
+/// the walk of conservative advancement and the halving after a stalled
+/// walk must both land on the first root of the sampled gap, and a path
+/// that clears the top by a little must not be called a hit.
+#[test]
+fn straight_paths_onto_a_bump_from_head_on_to_grazing() {
+    let r = 0.1;
+    // The bump's top is z ≈ 0.3375 at (0, 0); a ball touches it from above
+    // at a center height of about 0.4375.
+    let cases: [(V, V); 6] = [
+        ([0.0, 0.0, 1.5], [0.0, 0.0, -0.5]),    // head-on onto the top
+        ([-1.2, 0.1, 1.2], [0.4, 0.0, 0.0]),    // 45-ish degrees
+        ([-1.5, -0.2, 0.9], [1.0, 0.3, 0.2]),   // shallow
+        ([-1.5, 0.0, 0.47], [1.5, 0.0, 0.42]),  // grazing over the top
+        ([-1.5, 0.3, 0.43], [1.5, -0.1, 0.43]), // grazing, a little lower
+        ([-1.5, 0.0, 0.5], [1.5, 0.0, 0.5]),    // clears the top
+    ];
+    for (k, (a, b)) in cases.iter().enumerate() {
+        let swept = SweptSphere { radius: r, path: segment_path(*a, *b) };
+        let pos = |t: f64| add(a, &scale(&sub(b, a), t));
+        let reference = first_root(|t| bump_distance(&pos(t)) - r, 1.0, 2000);
+        let res = first_contact(&swept, &Shape::Surface(bump()), TOL);
+        match reference {
+            Some(t_ref) => {
+                let c = assert_hit(&res, t_ref, 1e-6, &format!("path {k}"));
+                assert!((bump_distance(&c.center) - r).abs() <= 1e-8, "path {k}: gap at the contact {:e}", bump_distance(&c.center) - r);
+            }
+            None => {
+                assert!(!res.is_hit(), "path {k}: {res:?}");
+                let (gap, _) = res.clearance.expect("a clearance");
+                let sampled = golden_min(|t| bump_distance(&pos(t)) - r, 200);
+                assert!((gap - sampled).abs() <= 1e-8, "path {k}: clearance {gap} vs {sampled}");
+            }
+        }
+    }
+}
+
 // ---------------------------------------------------------------------------
 // Through the document: FORMAT.md's fields.
 

@@ -49,6 +49,11 @@ pub(crate) struct CurveTarget<'a> {
 impl SweepTarget for CurveTarget<'_> {
     type Part = SubCurve;
 
+    /// The distance is a global minimum (exact to the tolerance).
+    fn certified_distance(&self) -> bool {
+        true
+    }
+
     fn parts(&self) -> Vec<SubCurve> {
         self.curve.pieces.iter().map(|p| SubCurve::new(p.bezier.clone(), p.t0, p.t1)).collect()
     }

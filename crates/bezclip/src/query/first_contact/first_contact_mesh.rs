@@ -97,6 +97,11 @@ impl MeshTarget<'_> {
 impl SweepTarget for MeshTarget<'_> {
     type Part = usize;
 
+    /// The distance is a global minimum (exact to the tolerance).
+    fn certified_distance(&self) -> bool {
+        true
+    }
+
     fn parts(&self) -> Vec<usize> {
         (0..self.mesh.triangles.len()).collect()
     }

@@ -223,6 +223,26 @@ fn polish_foot(patch: &SurfacePatch, x: &Vec3, place: Place) -> (f64, Place) {
     (d, out)
 }
 
+/// Above this many live parts, the distance from a point to them is taken
+/// on the whole surface (one kernel call) instead of part by part (small
+/// parts near the contact are cheap to ask one by one).
+const WHOLE_SURFACE_PARTS: usize = 1;
+
+/// The patch a place lies on: of those whose parameter box holds its
+/// parameters, the one that puts them nearest its point (the patches of a
+/// list of surfaces share parameter boxes).
+fn patch_of<'a>(surface: &'a Surface, place: &Place) -> Option<&'a SurfacePatch> {
+    let (u, v) = (place.param[0], place.param[1]);
+    let local = |x: f64, [a, b]: [f64; 2]| if b > a { (x - a) / (b - a) } else { 0.0 };
+    surface
+        .patches
+        .iter()
+        .filter(|p| (p.u_range[0]..=p.u_range[1]).contains(&u) && (p.v_range[0]..=p.v_range[1]).contains(&v))
+        .map(|p| (math::dist(&p.bezier.eval(local(u, p.u_range), local(v, p.v_range)), &place.point), p))
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, p)| p)
+}
+
 /// The surface as a sweep target.
 pub(crate) struct SurfaceTarget<'a> {
     /// The surface.
@@ -231,6 +251,11 @@ pub(crate) struct SurfaceTarget<'a> {
 
 impl SweepTarget for SurfaceTarget<'_> {
     type Part = SubPatch;
+
+    /// The distance is a global minimum (exact to the tolerance).
+    fn certified_distance(&self) -> bool {
+        true
+    }
 
     fn parts(&self) -> Vec<SubPatch> {
         self.surface.patches.iter().map(|p| SubPatch::new(p.bezier.clone(), p.u_range, p.v_range)).collect()
@@ -277,6 +302,17 @@ impl SweepTarget for SurfaceTarget<'_> {
         opts: &QueryOptions,
         stats: &mut QueryStats,
     ) -> Result<Option<(f64, Place)>, QueryError> {
+        if parts.len() > WHOLE_SURFACE_PARTS {
+            // One query on the whole surface (its hierarchy prunes far
+            // patches) costs less than one per live part, and its minimum
+            // is the true distance, never above the parts'.
+            let c = closest_points_surface_point(self.surface, x, opts, stats)?;
+            let Some(place) = c.places.into_iter().next() else { return Ok(None) };
+            return Ok(Some(match patch_of(self.surface, &place) {
+                Some(patch) => polish_foot(patch, x, place),
+                None => (c.distance, place),
+            }));
+        }
         let mut best: Option<(f64, Place)> = None;
         for part in parts {
             if best.as_ref().is_some_and(|b| math::box_distance(&part.lo, &part.hi, x) > b.0) {

@@ -25,6 +25,27 @@
 //! one. g(a) <= tol is the first contact (every earlier interval was proven
 //! clear); otherwise g > tol - 2ρ > 0 on the whole leaf and it is dropped.
 //!
+//! # Conservative advancement
+//!
+//! Halving s until ρ <= tol/4 costs about log2(size/tol) levels near a
+//! contact, each forming sphere tests of ever smaller parts. Where the
+//! target's distance kernel is a certified global minimum
+//! ([`SweepTarget::certified_distance`]), an interval with live parts is
+//! first walked from its start a instead (Mirtich's conservative
+//! advancement, here on the exact gap): with g = dist(C(a), live) - r,
+//! every C(s) within g - tol/2 of C(a) has a true gap >= -tol/2 (the
+//! kernel is exact to the tolerance, and the dropped parts are farther
+//! than r + tol from every center on the interval), so the walk jumps to
+//! the last s' whose sub-path \[a, s'\] lies in the ball of that radius
+//! about C(a) (its control points do: the hull holds the sub-path). It
+//! stops at a hit (g <= tol: every earlier s was proven clear), at b (the
+//! interval is clear), or when a step removes less than
+//! [`ADVANCE_MIN_GAIN`] of the gap (a grazing approach, where the gap
+//! shrinks slowly): the rest \[a', b\] is then split as before, and its
+//! halves walk again only [`RE_WALK_LEVELS`] levels further down. Every step is a proof, so a thin wall is
+//! never stepped over; a head-on approach reaches the tolerance in a few
+//! steps instead of some thirty halvings.
+//!
 //! `min_gap_sweep` is the branch and bound for the clearance: the same
 //! parts, tested against B(m, ρ + best - tol), an interval also dropped
 //! when the exact gap at its middle point minus 2ρ is no better than the
@@ -69,6 +90,22 @@ pub const MAX_NODES: usize = 1 << 16;
 /// Golden-section steps of one clearance leaf (0.618^64 of the leaf).
 const GOLDEN_STEPS: usize = 64;
 
+/// A conservative-advancement walk stops when one step leaves more than
+/// this share of the gap (above tol/2): the approach is grazing, and
+/// halving does better.
+const ADVANCE_MIN_GAIN: f64 = 0.5;
+
+/// Most steps of one walk (a cap; the gain test ends walks long before).
+const MAX_ADVANCE_STEPS: usize = 64;
+
+/// After a walk stalls, the halves of the rest walk again this many
+/// levels further down (the path ball then 2^-levels as large), so a
+/// grazing approach pays for a stalled walk only now and then.
+const RE_WALK_LEVELS: usize = 12;
+
+/// Tries at shrinking one step until its sub-path fits the clear ball.
+const STEP_FIT_TRIES: usize = 16;
+
 /// A target of the sweep: the shape split into parts that can be tested
 /// against a ball.
 pub(crate) trait SweepTarget {
@@ -87,6 +124,12 @@ pub(crate) trait SweepTarget {
     /// that no point of the target lies within `ball.radius + tol`.
     fn all_may_meet(&self, _parts: &[Self::Part], _ball: &Sphere, _tol: f64) -> bool {
         true
+    }
+    /// True when [`SweepTarget::distance`] is the certified global
+    /// minimum over the parts to the tolerance (it may then prove clear
+    /// balls for conservative advancement; see the module doc).
+    fn certified_distance(&self) -> bool {
+        false
     }
     /// The exact distance from x to the union of `parts` and the nearest
     /// place (None when the parts are empty or hold no point).
@@ -137,6 +180,10 @@ fn cap_scale(r: f64, rho: f64, tol: f64) -> f64 {
     4.0 * (r * rho.max(tol)).sqrt()
 }
 
+/// An s-interval of the first-contact sweep: (a, b, live parts, depth,
+/// the least depth at which it may walk).
+type Interval<P> = (f64, f64, Vec<P>, usize, usize);
+
 /// The first time the ball of radius `r` on `path` comes within the
 /// tolerance of `target`, with the place (None: it never does).
 pub(crate) fn first_contact_sweep<T: SweepTarget>(
@@ -148,10 +195,11 @@ pub(crate) fn first_contact_sweep<T: SweepTarget>(
 ) -> Result<Option<SweptPlace>, QueryError> {
     let tol = opts.tolerance;
     let roots = target.parts();
+    let walk_from = if target.certified_distance() { 0 } else { usize::MAX };
     let mut nodes = 0usize;
     for piece in &path.pieces {
-        let mut stack: Vec<(f64, f64, Vec<T::Part>, usize)> = vec![(0.0, 1.0, roots.clone(), 0)];
-        while let Some((a, b, parts, depth)) = stack.pop() {
+        let mut stack: Vec<Interval<T::Part>> = vec![(0.0, 1.0, roots.clone(), 0, walk_from)];
+        while let Some((a, b, parts, depth, walk_from)) = stack.pop() {
             nodes += 1;
             if nodes > MAX_NODES {
                 return Err(SolveError::TooManyPieces { pieces: MAX_NODES }.into());
@@ -161,6 +209,22 @@ pub(crate) fn first_contact_sweep<T: SweepTarget>(
             let live = live_parts(target, &parts, &ball, cap_scale(r, rho, tol), tol);
             if live.is_empty() {
                 continue;
+            }
+            if depth >= walk_from && rho > 0.25 * tol {
+                match advance(target, &live, piece, a, b, r, opts, stats)? {
+                    Walk::Hit(place) => return Ok(Some(place)),
+                    Walk::Clear => continue,
+                    Walk::Stalled(a) => {
+                        // The rest is split; its halves walk again only
+                        // RE_WALK_LEVELS levels further down.
+                        stats.subdivisions += 1;
+                        let m = 0.5 * (a + b);
+                        let again = depth + 1 + RE_WALK_LEVELS;
+                        stack.push((m, b, live.clone(), depth + 1, again));
+                        stack.push((a, m, live, depth + 1, again));
+                        continue;
+                    }
+                }
             }
             if rho <= 0.25 * tol || depth >= MAX_DEPTH || b - a <= f64::EPSILON {
                 let x = piece.bezier.eval(a);
@@ -173,11 +237,87 @@ pub(crate) fn first_contact_sweep<T: SweepTarget>(
             }
             stats.subdivisions += 1;
             let m = 0.5 * (a + b);
-            stack.push((m, b, live.clone(), depth + 1));
-            stack.push((a, m, live, depth + 1));
+            stack.push((m, b, live.clone(), depth + 1, walk_from));
+            stack.push((a, m, live, depth + 1, walk_from));
         }
     }
     Ok(None)
+}
+
+/// How a conservative-advancement walk over one interval ended.
+enum Walk {
+    /// The ball touches at the place (every earlier s proven clear).
+    Hit(SweptPlace),
+    /// The whole interval is clear.
+    Clear,
+    /// The gap shrank too slowly; the interval from this s on is open.
+    Stalled(f64),
+}
+
+/// Conservative advancement over \[a, b\] of one path piece against the
+/// live parts (see the module doc): each step proves the sub-path within
+/// g - tol/2 of C(s) clear.
+#[allow(clippy::too_many_arguments)]
+fn advance<T: SweepTarget>(
+    target: &T,
+    live: &[T::Part],
+    piece: &CurvePiece,
+    mut a: f64,
+    b: f64,
+    r: f64,
+    opts: &QueryOptions,
+    stats: &mut QueryStats,
+) -> Result<Walk, QueryError> {
+    let tol = opts.tolerance;
+    let path = &piece.bezier;
+    let mut last_reach = f64::INFINITY;
+    for _ in 0..MAX_ADVANCE_STEPS {
+        let x = path.eval(a);
+        let Some((d, place)) = target.distance(live, &x, opts, stats)? else { return Ok(Walk::Clear) };
+        let gap = d - r;
+        if gap <= tol {
+            return Ok(Walk::Hit(SweptPlace { time: piece.to_curve_param(a), center: x, at: place }));
+        }
+        let reach = gap - 0.5 * tol;
+        if reach > ADVANCE_MIN_GAIN * last_reach {
+            return Ok(Walk::Stalled(a));
+        }
+        // A step of length L along the path lowers the gap by about
+        // L·sin θ, sin θ = -g'/|C'| (g' = C'·ν, ν the unit vector from the
+        // foot to the center): an approach flatter than the gain asks for
+        // stalls now rather than after one more distance.
+        let place = SweptPlace { time: piece.to_curve_param(a), center: x, at: place };
+        if let Some(n) = place.normal() {
+            let velocity = path.derivative(a);
+            let speed = math::norm(&velocity);
+            if speed > 0.0 && 1.0 + math::dot(&velocity, &n) / speed > ADVANCE_MIN_GAIN {
+                return Ok(Walk::Stalled(a));
+            }
+        }
+        last_reach = reach;
+        let fits = |s: f64| hull_radius_about(&path.restrict(a, s), &x);
+        let whole = fits(b);
+        if whole <= reach {
+            return Ok(Walk::Clear);
+        }
+        // The sub-path's hull radius grows about linearly in s - a: aim at
+        // the reach, then shrink in proportion until it fits.
+        let mut step = (b - a) * reach / whole;
+        let mut fitted = None;
+        for _ in 0..STEP_FIT_TRIES {
+            let h = fits(a + step);
+            if h <= reach {
+                fitted = Some(a + step);
+                break;
+            }
+            step *= 0.9 * reach / h;
+        }
+        match fitted {
+            Some(s) if s > a => a = s,
+            _ => return Ok(Walk::Stalled(a)),
+        }
+    }
+    Ok(Walk::Stalled(a))
 }
 
 /// The gap at curve parameter t: (g, place), over `parts`.
@@ -233,23 +373,28 @@ pub(crate) fn min_gap_sweep<T: SweepTarget>(
             if nodes > MAX_NODES {
                 return Err(SolveError::TooManyPieces { pieces: MAX_NODES }.into());
             }
-            let (_, mid, rho) = piece_ball(&piece.bezier, a, b);
+            let (sub, mid, rho) = piece_ball(&piece.bezier, a, b);
             let bound = best.as_ref().map_or(f64::INFINITY, |b| b.0);
             // Parts farther than r + best - tol from every center cannot
             // hold a better gap.
             let reach = (r + bound - 2.0 * tol).max(0.0) + rho;
             let ball = Sphere { center: mid, radius: reach.max(f64::MIN_POSITIVE) };
-            let live = live_parts(target, &parts, &ball, cap_scale(r, rho, tol), tol);
+            // The ball that matters has radius r + best: the cap it can come
+            // within ρ of is that much wider.
+            let cap = cap_scale(reach - rho, rho, tol);
+            let live = live_parts(target, &parts, &ball, cap, tol);
             if live.is_empty() {
                 continue;
             }
             let c = 0.5 * (a + b);
             let at_mid = gap_at(target, &live, piece, c, r, opts, stats)?;
-            let Some((g_mid, _)) = at_mid else { continue };
+            let Some((g_mid, ref mid_place)) = at_mid else { continue };
+            // |C(s) - C(c)| is at most the sub-path's hull radius about C(c)
+            // on the interval: g(s) >= g(c) - that radius.
+            let spread = hull_radius_about(&sub, &mid_place.center);
             consider(at_mid, &mut best);
             let bound = best.as_ref().map_or(f64::INFINITY, |b| b.0);
-            // |C(s) - C(c)| <= 2ρ on the interval: g(s) >= g(c) - 2ρ.
-            if g_mid - 2.0 * rho >= bound - tol {
+            if g_mid - spread >= bound - tol {
                 continue;
             }
             if rho <= leaf_rho || depth >= MAX_DEPTH {
@@ -306,6 +451,14 @@ fn golden_section<T: SweepTarget>(
     match (slope(&ends[0], a), slope(&ends[2], b)) {
         (Some(da), Some(db)) if da >= 0.0 && db >= 0.0 => return Ok(ends.into_iter().next().flatten()),
         (Some(da), Some(db)) if da <= 0.0 && db <= 0.0 => return Ok(ends.into_iter().nth(2).flatten()),
+        (Some(da), Some(db)) => {
+            // Falling at a, rising at b: the zero of g' between them by the
+            // Illinois variant of regula falsi (superlinear, bracketed).
+            if let Some(found) = slope_zero(target, parts, piece, (a, da), (b, db), r, param_tol, opts, stats)? {
+                let best = ends.into_iter().flatten().chain(std::iter::once(found)).min_by(|x, y| x.0.total_cmp(&y.0));
+                return Ok(best);
+            }
+        }
         _ => {}
     }
     let mut x1 = hi - phi * (hi - lo);
@@ -335,6 +488,62 @@ fn golden_section<T: SweepTarget>(
             if best.as_ref().is_none_or(|b| c.0 < b.0) {
                 best = Some(c);
             }
+        }
+    }
+    Ok(best)
+}
+
+/// Most regula falsi steps on the slope of the gap in one leaf.
+const SLOPE_STEPS: usize = 48;
+
+/// The zero of the gap's slope g'(s) = C'(s)·ν between `lo` (g' < 0) and
+/// `hi` (g' > 0), by the Illinois variant of regula falsi, to `param_tol`
+/// in s: the place there (None when a slope cannot be taken, e.g. at a
+/// foot point without a normal; the caller then searches by golden
+/// sections).
+#[allow(clippy::too_many_arguments)]
+fn slope_zero<T: SweepTarget>(
+    target: &T,
+    parts: &[T::Part],
+    piece: &CurvePiece,
+    (mut lo, mut slo): (f64, f64),
+    (mut hi, mut shi): (f64, f64),
+    r: f64,
+    param_tol: f64,
+    opts: &QueryOptions,
+    stats: &mut QueryStats,
+) -> Result<Option<(f64, SweptPlace)>, QueryError> {
+    let mut best: Option<(f64, SweptPlace)> = None;
+    let mut kept = 0i8;
+    for _ in 0..SLOPE_STEPS {
+        if hi - lo <= param_tol {
+            break;
+        }
+        let s = (lo - slo * (hi - lo) / (shi - slo)).clamp(lo, hi);
+        let Some(found) = gap_at(target, parts, piece, s, r, opts, stats)? else { return Ok(None) };
+        let Some(n) = found.1.normal() else { return Ok(None) };
+        let ds = math::dot(&piece.bezier.derivative(s), &n);
+        if best.as_ref().is_none_or(|b| found.0 < b.0) {
+            best = Some(found);
+        }
+        if ds == 0.0 || ds.is_nan() {
+            break;
+        }
+        // Illinois: an end kept twice in a row has its slope halved, so the
+        // next estimate moves past the zero and the bracket closes from
+        // both sides.
+        if ds < 0.0 {
+            (lo, slo) = (s, ds);
+            if kept == -1 {
+                shi *= 0.5;
+            }
+            kept = -1;
+        } else {
+            (hi, shi) = (s, ds);
+            if kept == 1 {
+                slo *= 0.5;
+            }
+            kept = 1;
         }
     }
     Ok(best)

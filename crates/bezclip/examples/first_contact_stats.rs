@@ -1,0 +1,80 @@
+//! Prints, for the cases of the `first_contact` bench (a ball of radius 0.1
+//! on a projectile parabola against a bicubic bump, hit and miss) and for
+//! six straight paths onto the bump from head-on to grazing, the answer,
+//! `stats.subdivisions` and the median time of 21 runs on one core:
+//! `cargo run --release -p bezclip --example first_contact_stats`
+//! (under `valgrind --tool=callgrind` with the argument `once`, one run of
+//! each, for instruction counts; `once K` runs case K alone).
+#![allow(missing_docs)]
+use bezclip::curve::{Curve, RationalBezierCurve};
+use bezclip::motion::parabola;
+use bezclip::query::dispatch::{run, Answer, Op};
+use bezclip::query::{QueryOptions, QueryStats};
+use bezclip::shape::{Shape, SweptSphere};
+use bezclip::surface::{RationalBezierSurface, Surface};
+
+/// The bench's bicubic bump over [-1, 1]².
+fn bump() -> Shape {
+    let pts: Vec<Vec<[f64; 3]>> = (0..4)
+        .map(|i| {
+            (0..4)
+                .map(|j| {
+                    let z = if (1..3).contains(&i) && (1..3).contains(&j) { 0.6 } else { 0.1 * (i + j) as f64 / 6.0 };
+                    [-1.0 + 2.0 * i as f64 / 3.0, -1.0 + 2.0 * j as f64 / 3.0, z]
+                })
+                .collect()
+        })
+        .collect();
+    Shape::Surface(Surface::from_bezier(RationalBezierSurface::new(&pts, None)))
+}
+
+fn ball(path: Curve) -> Shape {
+    Shape::SweptSphere(SweptSphere { radius: 0.1, path })
+}
+
+fn main() {
+    let once = std::env::args().nth(1).is_some_and(|a| a == "once");
+    let only: Option<usize> = std::env::args().nth(2).and_then(|a| a.parse().ok());
+    let g = [0.0, 0.0, -9.81];
+    let segment = |a: [f64; 3], b: [f64; 3]| ball(Curve::from_bezier(RationalBezierCurve::new(&[a, b], None, 3)));
+    let cases = [
+        ("parabola, hit (bench)", ball(parabola(&[-1.2, -0.4, 1.5], &[2.0, 0.8, 1.0], &g, 0.0, 1.0, 3))),
+        ("parabola, miss (bench)", ball(parabola(&[-1.2, -0.4, 1.5], &[6.0, 0.8, 4.0], &g, 0.0, 1.0, 3))),
+        ("segment, head-on", segment([0.0, 0.0, 1.5], [0.0, 0.0, -0.5])),
+        ("segment, steep", segment([-1.2, 0.1, 1.2], [0.4, 0.0, 0.0])),
+        ("segment, shallow", segment([-1.5, -0.2, 0.9], [1.0, 0.3, 0.2])),
+        ("segment, grazing", segment([-1.5, 0.0, 0.47], [1.5, 0.0, 0.42])),
+        ("segment, grazing lower", segment([-1.5, 0.3, 0.43], [1.5, -0.1, 0.43])),
+        ("segment, clears the top", segment([-1.5, 0.0, 0.5], [1.5, 0.0, 0.5])),
+    ];
+    let target = bump();
+    let opts = QueryOptions::with_tolerance(1e-9);
+    println!("| case | answer | subdivisions | median µs |");
+    println!("|---|---|---:|---:|");
+    for (k, (name, swept)) in cases.iter().enumerate() {
+        if only.is_some_and(|o| o != k) {
+            continue;
+        }
+        let runs = if once { 1 } else { 21 };
+        let mut times = Vec::with_capacity(runs);
+        let mut last = None;
+        for _ in 0..runs {
+            let mut stats = QueryStats::default();
+            let t = std::time::Instant::now();
+            let answer = run(Op::FirstContact, swept, &target, &opts, &mut stats).expect("first_contact");
+            times.push(t.elapsed().as_secs_f64() * 1e6);
+            last = Some((answer, stats));
+        }
+        times.sort_by(f64::total_cmp);
+        let (answer, stats) = last.expect("one run");
+        let what = match answer {
+            Answer::FirstContact(r) => match (&r.contact, &r.clearance) {
+                (Some(c), _) => format!("hit at s = {:.9}", c.time),
+                (None, Some((gap, at))) => format!("miss, clearance {gap:.9} at s = {:.6}", at.time),
+                _ => "none".into(),
+            },
+            other => format!("{other:?}"),
+        };
+        println!("| {name} | {what} | {} | {:.0} |", stats.subdivisions, times[runs / 2]);
+    }
+}
