@@ -8,7 +8,7 @@ export type Vec = number[];
 // eslint-disable-next-line @typescript-eslint/no-explicit-any
 export interface Shape { type: string; [field: string]: any }
 export interface Query { id: string; op: string; a: string; b: string }
-export interface Doc { version: 1; tolerance?: number; shapes: Record<string, Shape>; queries: Query[] }
+export interface Doc { version: 1; tolerance?: number; shapes: Record<string, Shape>; queries: Query[]; [extra: string]: unknown }
 export interface Place { param?: number[]; point: Vec; tangent?: boolean; kind?: string; param_interval?: number[] }
 export interface Stats { subdivisions: number; clips: number; newton_steps?: number; micros: number }
 export interface Result {
@@ -21,6 +21,10 @@ export interface Result {
   [field: string]: unknown;
 }
 export interface Output { version: 1; results: Result[] }
+
+/** `bezclip bounce` output (figure 9). */
+export interface Contact { time: number; obstacle: string; center: number[]; at: number[]; param?: number[]; normal: number[]; velocity_in: number[]; velocity_out: number[] }
+export interface Bounces { version: 1; flights: { t0: number; t1: number; control_points: number[][]; samples: number[][] }[]; contacts: Contact[]; trajectory: number[][]; stop: string }
 
 export interface TraceStep { t0: number; t1: number; coeffs: number[]; action: 'clip' | 'split' | 'discard' | 'root'; to?: number[]; at?: number; t?: number; root?: number }
 export interface TracePiece { t0: number; t1: number; samples: number[][]; steps: TraceStep[]; roots: number[]; truncated: boolean }
@@ -50,6 +54,13 @@ export const core = {
   sampleSurface: (doc: Doc, name: string, n: number): Float64Array => wasm.sample_surface(text(doc), name, n),
   sampleField: (doc: Doc, name: string, x0: number, y0: number, x1: number, y1: number, nx: number, ny: number): Float64Array =>
     wasm.sample_field(text(doc), name, x0, y0, x1, y1, nx, ny),
+  /** Grid of the metaball field, (n + 1)³ nodes over [lo, hi], x fastest. */
+  sampleFieldGrid: (doc: Doc, name: string, lo: number[], hi: number[], n: number): Float64Array =>
+    wasm.sample_field_grid(text(doc), name, new Float64Array(lo), new Float64Array(hi), n),
+  /** Figure 9: what `bezclip bounce` prints for the scene. */
+  bounce: (doc: Doc): Bounces => JSON.parse(wasm.bounce(text(doc))),
+  /** The core's ray-traced picture of a scene with a `camera` (RGB bytes, rows from the top). */
+  render: (doc: Doc): Uint8Array => wasm.render(text(doc)),
   clipTrace: (doc: Doc, curve: string, sphere: string, samples: number): Trace =>
     JSON.parse(wasm.clip_trace(text(doc), curve, sphere, samples)),
 };

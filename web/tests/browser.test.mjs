@@ -16,8 +16,10 @@ const HERE = fileURLToPath(new URL('.', import.meta.url));
 const ROOT = resolve(HERE, '../..');
 const BEZCLIP = join(ROOT, 'target/release/bezclip');
 const OUT = join(ROOT, 'web/test-output');
-const VIEWS = ['fig1', 'fig5-point', 'fig5-circles', 'fig5-metaballs', 'spheres-patch'];
+const VIEWS = ['fig1', 'fig5-point', 'fig5-circles', 'fig5-metaballs', 'spheres-patch', 'fig6-swept', 'fig7-patches', 'fig7-mesh', 'fig8-metaballs', 'fig9-bounce', 'teapot'];
 const FIG5 = ['fig5-point', 'fig5-circles', 'fig5-metaballs'];
+/** The 3D views of figures 6 to 9 and the teapot (issue 6). */
+const NEW3D = ['fig6-swept', 'fig7-patches', 'fig7-mesh', 'fig8-metaballs', 'fig9-bounce', 'teapot'];
 
 let server, browser, base, profile; // browser: the persistent context
 
@@ -113,9 +115,9 @@ async function shown(page) {
   return JSON.parse(await page.textContent('#result'));
 }
 
-/** A PNG screenshot of the view's stage, with content checks. */
-async function screenshot(page, name) {
-  const buf = await page.locator('#stage').screenshot();
+/** A PNG screenshot of the view's stage (or of `selector`), with content checks. */
+async function screenshot(page, name, selector = '#stage') {
+  const buf = await page.locator(selector).screenshot();
   writeFileSync(join(OUT, `${name}.png`), buf);
   const png = PNG.sync.read(buf);
   const colors = new Set();
@@ -130,11 +132,102 @@ async function screenshot(page, name) {
     colors.add((r << 16) | (g << 8) | b);
     if (Math.abs(r - 251) + Math.abs(g - 251) + Math.abs(b - 248) > 30) notBackground++;
   }
-  return { width: png.width, height: png.height, colors: colors.size, ink: notBackground / (png.width * png.height), count };
+  /** Pixels matching `pred` within `r` pixels of (x, y) (image coordinates). */
+  const around = (x, y, r, pred) => {
+    let n = 0;
+    for (let j = Math.max(0, Math.round(y - r)); j <= Math.min(png.height - 1, Math.round(y + r)); j++)
+      for (let i = Math.max(0, Math.round(x - r)); i <= Math.min(png.width - 1, Math.round(x + r)); i++) {
+        const k = 4 * (j * png.width + i);
+        if (pred(png.data[k], png.data[k + 1], png.data[k + 2])) n++;
+      }
+    return n;
+  };
+  return { width: png.width, height: png.height, colors: colors.size, ink: notBackground / (png.width * png.height), count, around };
 }
+
+/** Where model point p appears in the screenshot of `selector` (3D views). */
+async function pixelOf(page, p, selector = '#stage') {
+  const box = await page.locator(selector).boundingBox();
+  const q = await page.evaluate((p) => window.playground.view().toPage(p), p);
+  return { x: q.x - box.x, y: q.y - box.y };
+}
+
+const RED = (r, g, b) => r > 150 && g < 90 && b < 90;
+const SURFACE_BLUE = (r, g, b) => b > r + 25 && b > 120;
 
 const near = (c, tol = 40) => (r, g, b) => Math.abs(r - c[0]) + Math.abs(g - c[1]) + Math.abs(b - c[2]) < tol;
 const CURVE_BLUE = [0x1d, 0x4e, 0x89];
+
+/** The objects of a 3D view where the core puts them (pixels at their projected places). */
+async function checkPicture(page, id, shot) {
+  const out = await shown(page);
+  const res = (rid) => out.results.find((r) => r.id === rid);
+  const tan = (r, g, b) => r > 120 && r > b + 30 && g > b;
+  if (id !== 'teapot') assert.ok(shot.count(SURFACE_BLUE) > 5000, `${id}: no shaded surface`);
+  if (id === 'fig6-swept') {
+    const c = res('contact');
+    assert.ok(c.hit, 'the swept ball hits the patch');
+    // The red triangle sits at the ball center the core reports.
+    const at = await pixelOf(page, c.center);
+    assert.ok(shot.around(at.x, at.y, 12, RED) > 20, `no contact triangle at ${JSON.stringify(at)}`);
+  } else if (id === 'fig7-patches') {
+    for (let i = 0; i < 4; i++) {
+      const r = res(`gap${i}`);
+      // The black closest-point segment: dark pixels a quarter of the way from the quadratic patch (above the bicubic one).
+      const mid = r.closest.a.point.map((x, k) => 0.75 * x + 0.25 * r.closest.b.point[k]);
+      const at = await pixelOf(page, mid);
+      assert.ok(shot.around(at.x, at.y, 3, (r, g, b) => r + g + b < 150) > 0, `${id}: no segment ${i} at ${JSON.stringify(at)}`);
+    }
+    assert.ok(shot.count((r, g, b) => r > 120 && r > g + 30 && g > b + 20) > 300, `${id}: the orange quadratic patch is not drawn`);
+  } else if (id === 'fig7-mesh' || id === 'teapot' || id === 'fig8-metaballs') {
+    const curves = out.results.flatMap((r) => r.curves ?? []);
+    assert.ok(curves.length > 0, `${id}: no intersection curve`);
+    // Red at a point of the curve the core traced (the middle of the longest).
+    const longest = curves.reduce((a, b) => (b.xyz.length > a.xyz.length ? b : a));
+    const at = await pixelOf(page, longest.xyz[Math.floor(longest.xyz.length / 2)]);
+    assert.ok(shot.around(at.x, at.y, 6, RED) > 0, `${id}: no red at the curve point ${JSON.stringify(at)}`);
+    if (id === 'teapot') assert.ok(shot.count(tan) > 8000, `${id}: teapot not drawn`);
+  }
+  if (id === 'fig8-metaballs') {
+    await page.waitForFunction(() => window.playground.view().state().raytraced.side === 512 && window.playground.view().state().raytraced.current);
+    // The core's picture: the blob colour (its first palette colour) at each ball center, marching cubes beside it.
+    const rt = await screenshot(page, `${id}-raytraced`, '#raytraced');
+    const left = await screenshot(page, `${id}-marching-cubes`, 'canvas:not(#raytraced)');
+    const orange = (r, g, b) => r > 90 && r > b + 40 && g > b + 10;
+    const scene = await page.evaluate(() => window.playground.view().scene());
+    for (const b of scene.shapes.blobs.balls) {
+      const at = await pixelOf(page, b.center, 'canvas:not(#raytraced)');
+      // Same camera (eye, target, 40° vertical, square) on both canvases.
+      assert.ok(rt.around(at.x, at.y, 6, orange) > 20, `ray traced: no metaball at ${JSON.stringify(at)}`);
+      assert.ok(left.around(at.x, at.y, 6, orange) > 20, `marching cubes: no metaball at ${JSON.stringify(at)}`);
+    }
+    assert.ok(rt.count(RED) > 30, 'ray traced: no intersection curve drawn by the core');
+  }
+  if (id === 'fig9-bounce') {
+    const st = await page.evaluate(() => window.playground.view().state());
+    assert.ok(st.bounces.contacts.length > 0, 'no contact');
+    for (const c of st.bounces.contacts) {
+      const at = await pixelOf(page, c.at);
+      assert.ok(shot.around(at.x, at.y, 8, RED) > 5, `no contact mark at ${JSON.stringify(at)}`);
+    }
+    const dark = near(CURVE_BLUE, 60);
+    const mid = st.bounces.trajectory[Math.floor(st.bounces.trajectory.length / 3)];
+    const at = await pixelOf(page, mid.slice(1));
+    assert.ok(shot.around(at.x, at.y, 4, dark) > 0, `no trajectory dot at ${JSON.stringify(at)}`);
+  }
+}
+
+/** What `bezclip bounce` prints for a scene. */
+function nativeBounce(doc) {
+  const dir = mkdtempSync(join(tmpdir(), 'bezclip-doc-'));
+  const file = join(dir, 'scene.json');
+  writeFileSync(file, JSON.stringify(doc));
+  try {
+    return JSON.parse(execFileSync(BEZCLIP, ['bounce', file], { encoding: 'utf8', maxBuffer: 1 << 28 }));
+  } finally {
+    rmSync(dir, { recursive: true, force: true });
+  }
+}
 
 test('every view loads without console errors, draws, and shows the core numbers', async () => {
   for (const id of VIEWS) {
@@ -145,8 +238,10 @@ test('every view loads without console errors, draws, and shows the core numbers
     assert.ok(shot.ink > 0.02, `${id}: nearly blank (${shot.ink})`);
     if (id === 'spheres-patch') {
       // The shaded patch (light blue) and the red intersection curves.
-      assert.ok(shot.count((r, g, b) => b > r + 25 && b > 120) > 5000, `${id}: no shaded surface`);
-      assert.ok(shot.count((r, g, b) => r > 150 && g < 90 && b < 90) > 30, `${id}: no intersection curve drawn`);
+      assert.ok(shot.count(SURFACE_BLUE) > 5000, `${id}: no shaded surface`);
+      assert.ok(shot.count(RED) > 30, `${id}: no intersection curve drawn`);
+    } else if (NEW3D.includes(id)) {
+      await checkPicture(page, id, shot);
     } else {
       assert.ok(shot.count(near(CURVE_BLUE)) > 300, `${id}: the curve is not drawn`);
     }
@@ -158,11 +253,29 @@ test('every view loads without console errors, draws, and shows the core numbers
   }
 });
 
+/** The answer a view shows: its query output (wall times removed), and figure 9's simulation. */
+async function answer(page, id) {
+  if (id === 'fig9-bounce') return await page.evaluate(() => window.playground.view().state().bounces);
+  return strip(await shown(page));
+}
+
 test('dragging a handle changes the answer to what the core computes for the new geometry', async () => {
-  const plan = { 'fig5-point': 'q.at', 'fig5-circles': 'circle.center', 'fig5-metaballs': 'cubic.points[1]', 'spheres-patch': 'probe.center', fig1: 'circle.center' };
+  const plan = {
+    'fig5-point': 'q.at',
+    'fig5-circles': 'circle.center',
+    'fig5-metaballs': 'cubic.points[1]',
+    'spheres-patch': 'probe.center',
+    fig1: 'circle.center',
+    'fig6-swept': 'sweep.path.points[2]',
+    'fig7-patches': 'q1.move',
+    'fig7-mesh': 'hemisphere.move',
+    'fig8-metaballs': 'blobs.balls[1].center',
+    'fig9-bounce': 'bounce.from',
+    teapot: 'q.at',
+  };
   for (const [id, handle] of Object.entries(plan)) {
     const { page, context, errors } = await open(id);
-    const before = await shown(page);
+    const before = await answer(page, id);
     const sceneBefore = await page.evaluate(() => window.playground.view().scene());
     const h = (await page.evaluate(() => window.playground.view().handleScreen())).find((x) => x.name === handle);
     assert.ok(h, `${id}: no handle ${handle}`);
@@ -170,16 +283,17 @@ test('dragging a handle changes the answer to what the core computes for the new
     await page.mouse.down();
     for (let k = 1; k <= 10; k++) await page.mouse.move(h.x + 5 * k, h.y - 3 * k);
     await page.mouse.up();
-    const after = await shown(page);
+    const after = await answer(page, id);
     const scene = await page.evaluate(() => window.playground.view().scene());
     assert.notDeepEqual(scene, sceneBefore, `${id}: the drag moved nothing`);
-    assert.notDeepEqual(strip(after), strip(before), `${id}: the answer did not change`);
+    assert.notDeepEqual(after, before, `${id}: the answer did not change`);
     // What the page shows is what the native command prints for the saved scene.
     const download = page.waitForEvent('download');
     await page.click('#save');
     const saved = JSON.parse(readFileSync(await (await download).path(), 'utf8'));
     assert.deepEqual(saved, scene);
-    assertClose(strip(after), strip(native(saved)), 1e-9);
+    assertClose(strip(await shown(page)), strip(native(saved)), 1e-9);
+    if (id === 'fig9-bounce') assertClose(after, nativeBounce(saved), 1e-9);
     // And the table shows the same distance the command prints (10 significant digits).
     const nat = native(saved);
     const d = nat.results.find((r) => typeof r.distance === 'number');
@@ -234,6 +348,47 @@ test('figure 1: the step button advances the clipping to the roots the query fin
   await context.close();
 });
 
+test('figure 9: the falling ball is played to the contact the core predicts, and stops there', async () => {
+  const { page, context, errors } = await open('fig9-bounce');
+  // A flatter launch from lower down (the sliders), then Play.
+  for (const [label, v] of [['launch angle (°)', '30'], ['height', '1.6']]) {
+    await page.evaluate(([label, v]) => {
+      const input = document.querySelector(`input[data-label="${label}"]`);
+      input.value = v;
+      input.dispatchEvent(new Event('input'));
+    }, [label, v]);
+  }
+  const scene = await page.evaluate(() => window.playground.view().scene());
+  assert.equal(scene.bounce.elevation, 30);
+  assert.equal(scene.bounce.from[2], 1.6);
+  const nat = nativeBounce(scene);
+  const st0 = await page.evaluate(() => window.playground.view().state());
+  assertClose(st0.bounces, nat, 1e-9);
+  assert.ok(nat.contacts.length >= 2, `only ${nat.contacts.length} contacts`);
+  await page.click('#play');
+  // Half way through the first flight the ball is in the air, on the core's trajectory.
+  const t1 = nat.contacts[0].time;
+  await page.waitForFunction((t) => window.playground.view().state().t > t / 2, t1);
+  const mid = await page.evaluate(() => window.playground.view().state());
+  assert.ok(mid.playing, 'not playing');
+  assert.ok(mid.ball[2] > nat.contacts[0].center[2], `ball ${mid.ball} below the first contact`);
+  await page.waitForFunction(() => !window.playground.view().state().playing, undefined, { timeout: 30000 });
+  const end = await page.evaluate(() => window.playground.view().state());
+  const last = nat.trajectory[nat.trajectory.length - 1];
+  assert.ok(end.frames > 10, `only ${end.frames} animation frames`);
+  assert.ok(Math.abs(end.t - last[0]) < 1e-12, `stopped at t = ${end.t}, the simulation ends at ${last[0]}`);
+  // The ball stops where the core's last contact puts its center (the simulation stops there).
+  assertClose(end.ball, last.slice(1), 1e-12);
+  const lastContact = nat.contacts[nat.contacts.length - 1];
+  if (nat.stop === 'max_bounces' || nat.stop === 'rest') assertClose(end.ball, lastContact.center, 1e-9);
+  // The picture shows the ball there (blue at its projected center).
+  const shot = await screenshot(page, 'fig9-bounce-end');
+  const at = await pixelOf(page, end.ball);
+  assert.ok(shot.around(at.x, at.y, 4, (r, g, b) => b > 100 && r < 100 && b > r + 50) > 5, `no ball at ${JSON.stringify(at)}`);
+  assert.deepEqual(errors, [], errors.join('\n'));
+  await context.close();
+});
+
 test('a saved scene loads back identically', async () => {
   for (const id of VIEWS) {
     const { page, context, errors } = await open(id);
@@ -270,28 +425,59 @@ test('a saved scene loads back identically', async () => {
   }
 });
 
-test('speed: query work per frame of each figure-5 view, in the browser and natively', async () => {
+test('speed: query work per frame of each view, in the browser and natively; figure 8 ray traced', async () => {
   const rows = [];
-  for (const id of FIG5) {
+  for (const id of [...FIG5, ...NEW3D]) {
     const { page, context } = await open(id);
-    const { ms, out, wasmMicros } = await page.evaluate(() => {
+    // Slow views get fewer frames (about 2 s of frames, 5 to 500) and fewer repeats.
+    const { ms, frames, out, wasmMicros, repeat } = await page.evaluate(() => {
       const v = window.playground.view();
-      for (let i = 0; i < 50; i++) v.queryFrame();
-      const n = 500;
+      const t = performance.now();
+      v.queryFrame();
+      const one = performance.now() - t;
+      const frames = Math.max(5, Math.min(500, Math.round(2000 / Math.max(one, 1e-3))));
+      for (let i = 0; i < Math.min(50, frames / 10); i++) v.queryFrame();
       let out = null;
       const t0 = performance.now();
-      for (let i = 0; i < n; i++) out = v.queryFrame().out;
-      const ms = (performance.now() - t0) / n;
-      // The queries alone, timed inside the module as the command times them (median of 101).
-      const rep = window.playground.core.runRepeat(v.scene(), 101);
-      return { ms, out, wasmMicros: rep.results.reduce((s, r) => s + r.stats.micros, 0) };
+      for (let i = 0; i < frames; i++) out = v.queryFrame().out;
+      const ms = (performance.now() - t0) / frames;
+      // The queries alone, timed inside the module as the command times them (median).
+      const repeat = one > 20 ? 5 : 101;
+      const rep = window.playground.core.runRepeat(v.scene(), repeat);
+      return { ms, frames, out, wasmMicros: rep.results.reduce((s, r) => s + r.stats.micros, 0), repeat };
     });
     const scene = await page.evaluate(() => window.playground.view().scene());
-    const nat = native(scene, ['--repeat', '101']);
+    const nat = native(scene, ['--repeat', String(repeat)]);
     // The timed frames answer what the native command answers.
     assertClose(strip(out), strip(nat), 1e-9);
     const nativeMicros = nat.results.reduce((s, r) => s + r.stats.micros, 0);
-    rows.push({ view: id, queries: out.results.length, browser_ms_per_frame: ms, wasm_us_sum_of_medians: wasmMicros, native_us_sum_of_medians: nativeMicros });
+    const row = { view: id, queries: out.results.length, frames, repeat, browser_ms_per_frame: ms, wasm_us_sum_of_medians: wasmMicros, native_us_sum_of_medians: nativeMicros };
+    if (id === 'fig8-metaballs') {
+      // The core ray tracing the scene (metaballs, patch, overlays of the answers) at 512² and at the drag preview's 96².
+      row.raytrace = await page.evaluate(() => {
+        const doc = window.playground.view().scene();
+        const time = (side, n) => {
+          const d = { ...doc, camera: { ...doc.camera, width: side, height: side } };
+          window.playground.core.render(d);
+          const t0 = performance.now();
+          for (let i = 0; i < n; i++) window.playground.core.render(d);
+          return (performance.now() - t0) / n;
+        };
+        const noQueries = { ...doc, queries: [] };
+        const bare = (side, n) => {
+          const d = { ...noQueries, camera: { ...doc.camera, width: side, height: side } };
+          const t0 = performance.now();
+          for (let i = 0; i < n; i++) window.playground.core.render(d);
+          return (performance.now() - t0) / n;
+        };
+        return { ms_512: time(512, 3), ms_96: time(96, 10), ms_512_no_overlays: bare(512, 3) };
+      });
+    }
+    if (id === 'fig9-bounce') {
+      const nb = nativeBounce(scene);
+      assertClose(await page.evaluate(() => window.playground.view().state().bounces), nb, 1e-9);
+    }
+    rows.push(row);
     await context.close();
   }
   const wasm = readdirSync(join(DIST, 'assets')).filter((f) => f.endsWith('.wasm'));
@@ -299,9 +485,11 @@ test('speed: query work per frame of each figure-5 view, in the browser and nati
   const size = (fs) => fs.reduce((s, f) => s + statSync(join(DIST, 'assets', f)).size, 0);
   const report = { frames: rows, wasm_bytes: size(wasm), js_bytes: size(js) };
   writeFileSync(join(OUT, 'bench.json'), JSON.stringify(report, null, 2) + '\n');
-  console.log('| view | queries | browser ms / frame | wasm µs (sum of query medians) | native µs (sum of query medians) |');
+  console.log('| view | queries | frames | browser ms / frame | repeats | wasm µs (sum of query medians) | native µs (sum of query medians) |');
   for (const r of rows)
-    console.log(`| ${r.view} | ${r.queries} | ${r.browser_ms_per_frame.toFixed(3)} | ${r.wasm_us_sum_of_medians.toFixed(0)} | ${r.native_us_sum_of_medians.toFixed(1)} |`);
+    console.log(`| ${r.view} | ${r.queries} | ${r.frames} | ${r.browser_ms_per_frame.toFixed(3)} | ${r.repeat} | ${r.wasm_us_sum_of_medians.toFixed(0)} | ${r.native_us_sum_of_medians.toFixed(1)} |`);
+  const rt = rows.find((r) => r.raytrace)?.raytrace;
+  if (rt) console.log(`fig8 ray traced by the core in wasm: 512x512 ${rt.ms_512.toFixed(1)} ms (${rt.ms_512_no_overlays.toFixed(1)} ms without overlays), 96x96 (the drag preview) ${rt.ms_96.toFixed(1)} ms`);
   console.log(`wasm module ${report.wasm_bytes} bytes, page JS ${report.js_bytes} bytes`);
   // The speed itself is recorded in BENCHMARKS.md, not asserted here.
 });

@@ -1,12 +1,15 @@
 //! The browser's door to bezclip: FORMAT.md documents in (JSON text), FORMAT.md
 //! output or typed arrays out. No algorithm lives here; every number comes
 //! from the `bezclip` core ([`bezclip::document`] for queries, the shapes'
-//! own `eval` / `field` for drawing, [`bezclip::clip::trace`] for figure 1).
+//! own `eval` / `field` for drawing, [`bezclip::clip::trace`] for figure 1,
+//! [`bezclip::document::bounce`] for figure 9, [`bezclip::render`] for the
+//! ray-traced pictures of figure 8).
 //!
 //! Bad input is refused with one line per problem (FORMAT.md, Bad input),
 //! joined by newlines, as the error (a JS `Error` in the browser).
 
 use bezclip::clip::trace::{trace_curve_sphere, TraceAction};
+use bezclip::document::bounce::{bounces_json, parse_bounce, simulate_scene};
 use bezclip::document::{self, Document};
 use bezclip::shape::Shape;
 use serde_json::{json, Value};
@@ -14,6 +17,9 @@ use wasm_bindgen::prelude::*;
 
 /// Most points one sampling call returns (per direction for surfaces).
 pub const MAX_SAMPLES: usize = 4096;
+
+/// Most cells per side of a 3D field grid (129³ samples).
+pub const MAX_GRID: usize = 128;
 
 /// Most steps a figure-1 replay records per piece.
 pub const MAX_TRACE_STEPS: usize = 2000;
@@ -136,6 +142,49 @@ pub fn sample_field(doc: &str, name: &str, x0: f64, y0: f64, x1: f64, y1: f64, n
         }
     }
     Ok(out)
+}
+
+/// The metaball field F of shape `name` at the nodes of an (n + 1)³ grid
+/// spanning the box \[lo, hi\] (3D), x fastest, then y, then z: for a
+/// marching-cubes picture of the solid F >= threshold.
+#[wasm_bindgen]
+pub fn sample_field_grid(doc: &str, name: &str, lo: Vec<f64>, hi: Vec<f64>, n: usize) -> Result<Vec<f64>, Refused> {
+    let d = parse(doc)?;
+    let Shape::Metaballs(m) = shape(&d, name)? else {
+        return Err(Refused(format!("shape {name:?} is not metaballs")));
+    };
+    if lo.len() != 3 || hi.len() != 3 || lo.iter().chain(&hi).any(|x| !x.is_finite()) {
+        return Err(Refused("the grid box must be two finite 3D points".into()));
+    }
+    let n = n.clamp(1, MAX_GRID);
+    let at = |k: usize, i: usize| lo[k] + (hi[k] - lo[k]) * i as f64 / n as f64;
+    let mut out = Vec::with_capacity((n + 1).pow(3));
+    for kz in 0..=n {
+        for ky in 0..=n {
+            for kx in 0..=n {
+                out.push(m.field(&[at(0, kx), at(1, ky), at(2, kz)]));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Figure 9: a bounce scene (a FORMAT.md document with a `bounce` object)
+/// simulated, as JSON text: exactly what `bezclip bounce` prints (compact).
+#[wasm_bindgen]
+pub fn bounce(doc: &str) -> Result<String, Refused> {
+    let scene = parse_bounce(doc).map_err(|e| Refused(e.lines().join("\n")))?;
+    let b = simulate_scene(&scene).map_err(|e| Refused(format!("bounce failed: {e}")))?;
+    Ok(bounces_json(&scene, &b).to_string())
+}
+
+/// A scene (a FORMAT.md document with a `camera`) ray traced by the core on
+/// one thread, as `bezclip render` draws it: RGB bytes, row by row from the
+/// top (width · height · 3, the camera's size).
+#[wasm_bindgen]
+pub fn render(doc: &str) -> Result<Vec<u8>, Refused> {
+    let scene = bezclip::render::parse_scene(doc).map_err(|e| Refused(e.lines().join("\n")))?;
+    Ok(bezclip::render::render(&scene, 1).0.rgb)
 }
 
 /// Figure 1: the replay of Bézier clipping of e(t) = |P(t) - c|² - R² for
@@ -306,5 +355,45 @@ mod tests {
         }
         let steps = t["pieces"][0]["steps"].as_array().unwrap();
         assert!(steps.iter().any(|s| s["action"] == "clip"));
+    }
+
+    #[test]
+    fn field_grid_is_the_field_at_the_nodes() {
+        let doc = r#"{ "version": 1, "shapes": {
+            "m": { "type": "metaballs", "balls": [ { "center": [0, 0, 0], "radius": 2 } ] } }, "queries": [] }"#;
+        let v = sample_field_grid(doc, "m", vec![-1.0, -1.0, -1.0], vec![1.0, 1.0, 1.0], 2).unwrap();
+        assert_eq!(v.len(), 27);
+        // Node (1, 1, 1) is the center: F = q · d_0 = 1; node (2, 1, 1) is (1, 0, 0), s = 1/4.
+        assert!((v[13] - 1.0).abs() < 1e-15);
+        let s: f64 = 0.25;
+        let f = (1.0 - s).powi(3) + 3.0 * (5.0 / 27.0) * s * (1.0 - s).powi(2);
+        assert!((v[14] - f).abs() < 1e-15, "{} vs {f}", v[14]);
+        assert!(sample_field_grid(doc, "m", vec![0.0], vec![1.0, 1.0, 1.0], 2).is_err());
+    }
+
+    #[test]
+    fn bounce_is_the_scene_runner() {
+        let doc = r#"{ "version": 1, "shapes": { "floor": { "type": "plane", "origin": [0, 0, 0], "normal": [0, 0, 1] } },
+          "bounce": { "radius": 0.1, "from": [0, 0, 1], "velocity": [1, 0, 0], "bounces": 2, "obstacles": ["floor"] } }"#;
+        let mine: Value = serde_json::from_str(&bounce(doc).unwrap()).unwrap();
+        let scene = parse_bounce(doc).unwrap();
+        assert_eq!(mine, bounces_json(&scene, &simulate_scene(&scene).unwrap()));
+        // Dropped from height 1 to a ball of radius 0.1: first contact at sqrt(2 · 0.9 / g).
+        let t = mine["contacts"][0]["time"].as_f64().unwrap();
+        assert!((t - (2.0 * 0.9 / 9.81f64).sqrt()).abs() < 1e-9, "{t}");
+        assert!(bounce(&doc.replace("\"radius\": 0.1", "\"radius\": -1")).unwrap_err().0.starts_with("bounce.radius"));
+    }
+
+    #[test]
+    fn render_is_the_core_picture() {
+        let doc = r#"{ "version": 1, "shapes": { "b": { "type": "sphere", "center": [0, 0, 0], "radius": 1 } }, "queries": [],
+          "camera": { "eye": [0, -5, 0], "look_at": [0, 0, 0], "width": 9, "height": 7 } }"#;
+        let rgb = render(doc).unwrap();
+        assert_eq!(rgb.len(), 9 * 7 * 3);
+        let scene = bezclip::render::parse_scene(doc).unwrap();
+        assert_eq!(rgb, bezclip::render::render(&scene, 2).0.rgb);
+        // The ball is in the middle, the corner is background.
+        assert_ne!(rgb[3 * (3 * 9 + 4)..3 * (3 * 9 + 4) + 3], bezclip::render::BACKGROUND);
+        assert_eq!(rgb[..3], bezclip::render::BACKGROUND);
     }
 }

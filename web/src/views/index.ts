@@ -6,6 +6,12 @@ import { Fig5PointView } from './fig5_point';
 import { Fig5CirclesView } from './fig5_circles';
 import { Fig5MetaballsView } from './fig5_metaballs';
 import { SpheresPatchView } from './spheres_patch';
+import { Fig6SweptView } from './fig6_swept';
+import { Fig7PatchesView } from './fig7_patches';
+import { Fig7MeshView } from './fig7_mesh';
+import { Fig8MetaballsView } from './fig8_metaballs';
+import { Fig9BounceView } from './fig9_bounce';
+import { TeapotView } from './teapot';
 
 export const VIEWS: (() => View)[] = [
   () => new Fig1View(),
@@ -13,13 +19,13 @@ export const VIEWS: (() => View)[] = [
   () => new Fig5CirclesView(),
   () => new Fig5MetaballsView(),
   () => new SpheresPatchView(),
+  () => new Fig6SweptView(),
+  () => new Fig7PatchesView(),
+  () => new Fig7MeshView(),
+  () => new Fig8MetaballsView(),
+  () => new Fig9BounceView(),
+  () => new TeapotView(),
 ];
 
-/** Figures whose queries the core does not answer yet (shown greyed out). */
-export const PLANNED: { title: string; needs: string }[] = [
-  { title: 'Fig. 6: swept triangle sphere vs patch', needs: 'first_contact of a swept_sphere' },
-  { title: 'Fig. 7: patches vs patch, mesh vs patch', needs: 'surface-surface distance, mesh-surface intersect' },
-  { title: 'Fig. 8: metaballs vs patch', needs: 'metaballs-surface intersect' },
-  { title: 'Fig. 9: falling ball', needs: 'first_contact against a surface' },
-  { title: 'Utah teapot', needs: 'NURBS teapot data and the queries above' },
-];
+/** Figures whose queries the core does not answer yet (shown greyed out): none left. */
+export const PLANNED: { title: string; needs: string }[] = [];

@@ -20,7 +20,7 @@ interface Handle3 {
 
 export class SpheresPatchView extends BaseView {
   id = 'spheres-patch';
-  title = 'Spheres against a rational bicubic patch and a space curve';
+  title = 'Figures 6 and 7: spheres against a rational bicubic patch and a space curve';
   note = 'Drag a ball, the point (orange) or a control point of the space curve (dark) in the view plane; drag elsewhere to orbit. Red: the intersection curves of the patch with the big ball and the crossings of the curve; black lines: closest points.';
   private renderer!: THREE.WebGLRenderer;
   private scene3 = new THREE.Scene();

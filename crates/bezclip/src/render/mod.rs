@@ -314,45 +314,22 @@ pub fn render(scene: &Scene, threads: usize) -> (Image, RenderStats) {
         for (j, (row, drow)) in rgb.chunks_mut(3 * w).zip(depth.chunks_mut(w)).enumerate() {
             per_thread[(j / BAND) % threads].push((j, row, drow));
         }
-        let results: Vec<RenderStats> = std::thread::scope(|s| {
-            let handles: Vec<_> = per_thread
-                .into_iter()
-                .map(|rows| {
-                    let targets = &targets;
-                    s.spawn(move || {
-                        let mut st = RenderStats::default();
-                        let mut qs = QueryStats::default();
-                        for (j, row, drow) in rows {
-                            for i in 0..w {
-                                let ray = cam.ray(i, j);
-                                st.rays += 1;
-                                let mut best: Option<(RayHit, [f64; 3])> = None;
-                                for (t, colour) in targets.iter() {
-                                    match t.first_hit(&ray, &opts, &mut qs) {
-                                        Ok(Some(hit)) if best.as_ref().is_none_or(|b| hit.distance < b.0.distance) => {
-                                            best = Some((hit, *colour))
-                                        }
-                                        Ok(_) => {}
-                                        Err(_) => st.failed += 1,
-                                    }
-                                }
-                                let px = match best {
-                                    Some((hit, colour)) => {
-                                        st.hits += 1;
-                                        drow[i] = hit.distance * math::dot(&ray.direction, &cam.frame().2);
-                                        shade(&hit, &colour, &light)
-                                    }
-                                    None => BACKGROUND,
-                                };
-                                row[3 * i..3 * i + 3].copy_from_slice(&px);
-                            }
-                        }
-                        st
+        // One thread renders inline: no thread is spawned (WebAssembly has none).
+        let results: Vec<RenderStats> = if threads == 1 {
+            per_thread.into_iter().map(|rows| render_rows(rows, w, cam, &targets, &opts, &light)).collect()
+        } else {
+            std::thread::scope(|s| {
+                let handles: Vec<_> = per_thread
+                    .into_iter()
+                    .map(|rows| {
+                        let targets = &targets;
+                        let (opts, light) = (&opts, &light);
+                        s.spawn(move || render_rows(rows, w, cam, targets, opts, light))
                     })
-                })
-                .collect();
-            handles.into_iter().map(|h| h.join().unwrap_or_default()).collect()
-        });
+                    .collect();
+                handles.into_iter().map(|h| h.join().unwrap_or_default()).collect()
+            })
+        };
         for r in results {
             stats.rays += r.rays;
             stats.hits += r.hits;
@@ -362,6 +339,43 @@ pub fn render(scene: &Scene, threads: usize) -> (Image, RenderStats) {
     let mut img = Image { width: w, height: h, rgb };
     stats.overlays = draw_overlays(scene, &mut img, &depth, &opts);
     (img, stats)
+}
+
+/// Primary rays of one thread's rows: each pixel's nearest hit, shaded, and its depth.
+fn render_rows(
+    rows: Vec<RowSlot>,
+    w: usize,
+    cam: &Camera,
+    targets: &[(Target, [f64; 3])],
+    opts: &QueryOptions,
+    light: &Vec3,
+) -> RenderStats {
+    let mut st = RenderStats::default();
+    let mut qs = QueryStats::default();
+    for (j, row, drow) in rows {
+        for i in 0..w {
+            let ray = cam.ray(i, j);
+            st.rays += 1;
+            let mut best: Option<(RayHit, [f64; 3])> = None;
+            for (t, colour) in targets.iter() {
+                match t.first_hit(&ray, opts, &mut qs) {
+                    Ok(Some(hit)) if best.as_ref().is_none_or(|b| hit.distance < b.0.distance) => best = Some((hit, *colour)),
+                    Ok(_) => {}
+                    Err(_) => st.failed += 1,
+                }
+            }
+            let px = match best {
+                Some((hit, colour)) => {
+                    st.hits += 1;
+                    drow[i] = hit.distance * math::dot(&ray.direction, &cam.frame().2);
+                    shade(&hit, &colour, light)
+                }
+                None => BACKGROUND,
+            };
+            row[3 * i..3 * i + 3].copy_from_slice(&px);
+        }
+    }
+    st
 }
 
 /// Lambert shading, two-sided, with ambient light.

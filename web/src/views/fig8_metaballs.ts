@@ -1,0 +1,192 @@
+// Figure 8: metaballs against a rational bicubic patch. The intersection is
+// computed by the core on the exact field (`intersect` of a surface and
+// metaballs); the metaballs are shown twice: left as a marching-cubes mesh
+// of the core's field on a grid (three.js's MarchingCubes addon, for the eye
+// only), right ray traced by the core itself (`render` through wasm, with
+// the answers drawn over it), at 512 × 512 when still and at 96 × 96
+// (scaled up) while dragging.
+import * as THREE from 'three';
+import { MarchingCubes } from 'three/examples/jsm/objects/MarchingCubes.js';
+import { core, Doc, Output } from '../core';
+import { fmt, fmtPt, Row } from '../framework';
+import { Handle3, netHandles, surfaceMesh, tube, dot } from '../stage3d';
+import { Base3DView } from './base3d';
+import scene from '../scenes/fig8_metaballs.json';
+
+type Balls = { balls: { center: number[]; radius: number; strength?: number }[]; threshold?: number };
+type Camera = { eye: number[]; look_at: number[]; up?: number[]; fov_deg?: number; width?: number; height?: number };
+
+/** Cells per side of the marching-cubes grid. */
+const GRID = 40;
+/** Side of the ray-traced picture when still, and while dragging. */
+export const FULL = 512;
+export const PREVIEW = 96;
+
+export class Fig8MetaballsView extends Base3DView {
+  id = 'fig8-metaballs';
+  title = 'Figure 8: metaballs against a patch (ray traced and marching cubes)';
+  note = 'Left: marching cubes of the field the core samples on a grid; right: the core ray tracing the exact field (512 × 512 when still, 96 × 96 while dragging). Red: the intersection curves on the exact field. Drag the ball centers (orange) or the patch control points; radii and threshold are sliders. Orbiting the left view moves the ray tracer\'s camera when you let go.';
+  protected eye = [3.2, -4.2, 3.6];
+  protected target = [0, 0, 0.3];
+  protected width = 512;
+  protected height = 512;
+  private canvas!: HTMLCanvasElement;
+  private cubes: MarchingCubes | null = null;
+  private timer: number | undefined;
+  private rt = { side: 0, ms: 0, key: '' };
+  private mcMs = 0;
+
+  protected initialScene(): Doc {
+    return structuredClone(scene) as Doc;
+  }
+
+  private balls(): Balls {
+    return this.doc.shapes.blobs as unknown as Balls;
+  }
+
+  private cam(): Camera {
+    return this.doc.camera as Camera;
+  }
+
+  protected build(stage: HTMLElement): void {
+    const row = document.createElement('div');
+    row.className = 'row';
+    stage.append(row);
+    const cam = this.cam();
+    this.eye = cam.eye;
+    this.target = cam.look_at;
+    super.build(row);
+    this.canvas = document.createElement('canvas');
+    this.canvas.width = FULL;
+    this.canvas.height = FULL;
+    this.canvas.className = 'plane';
+    this.canvas.id = 'raytraced';
+    row.append(this.canvas);
+    this.stage3.controls.addEventListener('end', () => {
+      // The ray tracer looks from where the left view was left.
+      const c = this.stage3.camera.position;
+      const t = this.stage3.controls.target;
+      const r = (x: number) => Math.round(x * 1e4) / 1e4;
+      this.doc.camera = { ...this.cam(), eye: [r(c.x), r(c.y), r(c.z)], look_at: [r(t.x), r(t.y), r(t.z)] };
+      this.rayTrace(FULL);
+    });
+  }
+
+  protected handles(): Handle3[] {
+    const balls: Handle3[] = this.balls().balls.map((b, i) => ({
+      name: `blobs.balls[${i}].center`,
+      get: () => this.balls().balls[i].center,
+      set: (p) => {
+        this.balls().balls[i].center = p;
+      },
+      size: () => 0.08,
+      color: 0xe07000,
+      opacity: 1,
+    }));
+    return [...balls, ...netHandles('patch', () => (this.doc.shapes.patch as unknown as { points: number[][][] }).points)];
+  }
+
+  protected buildControls(el: HTMLElement): void {
+    this.balls().balls.forEach((b, i) =>
+      this.slider(el, `R${i}`, 0.2, 2, 0.01, b.radius, (v) => {
+        this.balls().balls[i].radius = v;
+      }),
+    );
+    this.slider(el, 'threshold', 0.05, 1.5, 0.01, this.balls().threshold ?? 0.5, (v) => {
+      this.balls().threshold = v;
+    });
+  }
+
+  /** The marching-cubes mesh of the core's field samples. */
+  private marchingCubes(): void {
+    const t0 = performance.now();
+    const bs = this.balls().balls;
+    const lo = [0, 1, 2].map((k) => Math.min(...bs.map((b) => b.center[k] - b.radius)) - 0.05);
+    const hi = [0, 1, 2].map((k) => Math.max(...bs.map((b) => b.center[k] + b.radius)) + 0.05);
+    const f = core.sampleFieldGrid(this.doc, 'blobs', lo, hi, GRID);
+    const size = GRID + 1;
+    if (!this.cubes) {
+      this.cubes = new MarchingCubes(size, new THREE.MeshStandardMaterial({ color: 0xe0a050, roughness: 0.6, transparent: true, opacity: 0.75 }), false, false, 120000);
+      this.stage3.scene.add(this.cubes);
+    }
+    const mc = this.cubes;
+    mc.isolation = this.balls().threshold ?? 0.5;
+    mc.field.set(f);
+    // Node i of the addon sits at -1 + 2 i / size in its own frame.
+    const s = lo.map((l, k) => ((hi[k] - l) * size) / (2 * GRID));
+    mc.position.set(lo[0] + s[0], lo[1] + s[1], lo[2] + s[2]);
+    mc.scale.set(s[0], s[1], s[2]);
+    mc.update();
+    this.mcMs = performance.now() - t0;
+  }
+
+  /** The core's picture of the scene at side × side, drawn over the whole canvas. */
+  private rayTrace(side: number): void {
+    const doc = { ...this.doc, camera: { ...this.cam(), width: side, height: side } };
+    const t0 = performance.now();
+    const rgb = core.render(doc);
+    this.rt = { side, ms: performance.now() - t0, key: JSON.stringify(this.doc) };
+    const img = new ImageData(side, side);
+    for (let i = 0; i < side * side; i++) {
+      img.data[4 * i] = rgb[3 * i];
+      img.data[4 * i + 1] = rgb[3 * i + 1];
+      img.data[4 * i + 2] = rgb[3 * i + 2];
+      img.data[4 * i + 3] = 255;
+    }
+    const small = document.createElement('canvas');
+    small.width = side;
+    small.height = side;
+    small.getContext('2d')!.putImageData(img, 0, 0);
+    const ctx = this.canvas.getContext('2d')!;
+    ctx.imageSmoothingEnabled = side < FULL;
+    ctx.drawImage(small, 0, 0, FULL, FULL);
+    this.showNumbers();
+  }
+
+  protected dragEnded(): void {
+    window.clearTimeout(this.timer);
+    this.rayTrace(FULL);
+  }
+
+  protected draw(): void {
+    const s = this.stage3;
+    s.cache('patch', JSON.stringify(this.doc.shapes.patch), () => surfaceMesh(core.sampleSurface(this.doc, 'patch', 32), 32, 0x8fb3d9));
+    this.marchingCubes();
+    s.syncHandles();
+    s.clearDynamic();
+    for (const c of this.result('cut')?.curves ?? []) s.dynamic.add(tube(c.xyz, c.closed, 0xcc2222));
+    const g = this.result('gap');
+    if (g?.closest) s.dynamic.add(dot(g.closest.a.point, 0.04, 0x111111));
+    s.render();
+    // Progressive: a quick picture now, the full one once the scene holds still.
+    window.clearTimeout(this.timer);
+    if (s.dragging || this.rt.side === FULL) {
+      this.rayTrace(PREVIEW);
+      this.timer = window.setTimeout(() => {
+        if (!this.stage3.dragging) this.rayTrace(FULL);
+      }, 300);
+    } else {
+      this.rayTrace(FULL);
+    }
+  }
+
+  protected rows(_out: Output): Row[] {
+    const c = this.result('cut');
+    const curves = c?.curves ?? [];
+    const rows: Row[] = [
+      ['intersects', c ? String(c.intersects) : '—'],
+      ['intersection curves', `${curves.length}${curves.length ? ` (${curves.map((k) => `${k.xyz.length} pts${k.closed ? ', closed' : ''}`).join('; ')})` : ''}`],
+      ['quick test', String(this.result('quick')?.maybe ?? '—')],
+    ];
+    const g = this.result('gap');
+    rows.push(['distance', fmt(g?.distance, 10)]);
+    if (g?.closest) rows.push(['closest on patch (u, v)', fmtPt(g.closest.a.param)]);
+    rows.push(['ray traced (core, wasm)', this.rt.side ? `${this.rt.side} × ${this.rt.side} in ${this.rt.ms.toFixed(1)} ms` : '—']);
+    rows.push(['marching cubes', `${GRID + 1}³ field samples from the core + mesh: ${this.mcMs.toFixed(1)} ms`]);
+    return rows;
+  }
+
+  state(): Record<string, unknown> {
+    return { raytraced: { ...this.rt, current: this.rt.key === JSON.stringify(this.doc) } };
+  }
+}
