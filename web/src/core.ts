@@ -40,6 +40,28 @@ export function loadCore(): Promise<void> {
 
 const text = (doc: Doc) => JSON.stringify(doc);
 
+let worker: Worker | null = null;
+let nextId = 0;
+const waiting = new Map<number, { ok: (r: { rgb: Uint8Array; ms: number }) => void; fail: (e: Error) => void }>();
+
+/** The core's `render` in a Web Worker (its own instance of the same module): the RGB bytes and the time it took there. */
+function renderInWorker(doc: Doc): Promise<{ rgb: Uint8Array; ms: number }> {
+  if (!worker) {
+    worker = new Worker(new URL('./render_worker.ts', import.meta.url), { type: 'module' });
+    worker.onmessage = (e: MessageEvent<{ id: number; rgb?: Uint8Array; ms?: number; error?: string }>) => {
+      const w = waiting.get(e.data.id);
+      waiting.delete(e.data.id);
+      if (e.data.error !== undefined) w?.fail(new Error(e.data.error));
+      else w?.ok({ rgb: e.data.rgb!, ms: e.data.ms! });
+    };
+  }
+  const id = nextId++;
+  return new Promise((ok, fail) => {
+    waiting.set(id, { ok, fail });
+    worker!.postMessage({ id, text: text(doc) });
+  });
+}
+
 export const core = {
   version: (): string => wasm.version(),
   /** Problem lines of a document (empty when good). */
@@ -61,6 +83,8 @@ export const core = {
   bounce: (doc: Doc): Bounces => JSON.parse(wasm.bounce(text(doc))),
   /** The core's ray-traced picture of a scene with a `camera` (RGB bytes, rows from the top). */
   render: (doc: Doc): Uint8Array => wasm.render(text(doc)),
+  /** The same, off the page's thread. */
+  renderAsync: renderInWorker,
   clipTrace: (doc: Doc, curve: string, sphere: string, samples: number): Trace =>
     JSON.parse(wasm.clip_trace(text(doc), curve, sphere, samples)),
 };

@@ -389,6 +389,28 @@ test('figure 9: the falling ball is played to the contact the core predicts, and
   await context.close();
 });
 
+test('figure 8: a quick picture while dragging, the full ray-traced one when the drag ends', async () => {
+  const { page, context, errors } = await open('fig8-metaballs');
+  await page.waitForFunction(() => window.playground.view().state().raytraced.side === 512 && window.playground.view().state().raytraced.current);
+  const h = (await page.evaluate(() => window.playground.view().handleScreen())).find((x) => x.name === 'blobs.balls[0].center');
+  await page.mouse.move(h.x, h.y);
+  await page.mouse.down();
+  for (let k = 1; k <= 4; k++) await page.mouse.move(h.x - 6 * k, h.y + 2 * k);
+  const during = await page.evaluate(() => window.playground.view().state().raytraced);
+  assert.equal(during.side, 96, 'the drag preview');
+  assert.ok(during.current, 'the preview shows the dragged scene');
+  await page.mouse.up();
+  await page.waitForFunction(() => window.playground.view().state().raytraced.side === 512 && window.playground.view().state().raytraced.current, undefined, { timeout: 30000 });
+  // The full picture is the core's render of the new scene: the moved ball is drawn where it now is.
+  const scene = await page.evaluate(() => window.playground.view().scene());
+  const rt = await screenshot(page, 'fig8-raytraced-after-drag', '#raytraced');
+  const at = await pixelOf(page, scene.shapes.blobs.balls[0].center, 'canvas:not(#raytraced)');
+  assert.ok(rt.around(at.x, at.y, 6, (r, g, b) => r > 90 && r > b + 40 && g > b + 10) > 20, `no metaball at ${JSON.stringify(at)}`);
+  assertClose(strip(await shown(page)), strip(native(scene)), 1e-9);
+  assert.deepEqual(errors, [], errors.join('\n'));
+  await context.close();
+});
+
 test('a saved scene loads back identically', async () => {
   for (const id of VIEWS) {
     const { page, context, errors } = await open(id);
@@ -470,12 +492,26 @@ test('speed: query work per frame of each view, in the browser and natively; fig
           for (let i = 0; i < n; i++) window.playground.core.render(d);
           return (performance.now() - t0) / n;
         };
-        return { ms_512: time(512, 3), ms_96: time(96, 10), ms_512_no_overlays: bare(512, 3) };
+        // A whole drag frame of the view: queries, marching cubes, three.js, the 96² preview.
+        const v = window.playground.view();
+        v.update();
+        const t0 = performance.now();
+        for (let i = 0; i < 5; i++) v.update();
+        const drag_frame_ms = (performance.now() - t0) / 5;
+        return { ms_512: time(512, 3), ms_96_no_overlays: bare(96, 10), ms_512_no_overlays: bare(512, 3), drag_frame_ms };
       });
     }
     if (id === 'fig9-bounce') {
       const nb = nativeBounce(scene);
       assertClose(await page.evaluate(() => window.playground.view().state().bounces), nb, 1e-9);
+      // The simulation natively: `bezclip bounce` wall time, process start included (median of 5).
+      const walls = [];
+      for (let i = 0; i < 5; i++) {
+        const t0 = process.hrtime.bigint();
+        nativeBounce(scene);
+        walls.push(Number(process.hrtime.bigint() - t0) / 1e6);
+      }
+      row.native_bounce_wall_ms = walls.sort((a, b) => a - b)[2];
     }
     rows.push(row);
     await context.close();
@@ -489,7 +525,9 @@ test('speed: query work per frame of each view, in the browser and natively; fig
   for (const r of rows)
     console.log(`| ${r.view} | ${r.queries} | ${r.frames} | ${r.browser_ms_per_frame.toFixed(3)} | ${r.repeat} | ${r.wasm_us_sum_of_medians.toFixed(0)} | ${r.native_us_sum_of_medians.toFixed(1)} |`);
   const rt = rows.find((r) => r.raytrace)?.raytrace;
-  if (rt) console.log(`fig8 ray traced by the core in wasm: 512x512 ${rt.ms_512.toFixed(1)} ms (${rt.ms_512_no_overlays.toFixed(1)} ms without overlays), 96x96 (the drag preview) ${rt.ms_96.toFixed(1)} ms`);
+  const fb = rows.find((r) => r.native_bounce_wall_ms);
+  if (fb) console.log(`fig9 native bezclip bounce on the same scene: ${fb.native_bounce_wall_ms.toFixed(1)} ms wall (process start included)`);
+  if (rt) console.log(`fig8 ray traced by the core in wasm: 512x512 ${rt.ms_512.toFixed(1)} ms (${rt.ms_512_no_overlays.toFixed(1)} ms without overlays), 96x96 without overlays (the drag preview) ${rt.ms_96_no_overlays.toFixed(1)} ms; whole drag frame ${rt.drag_frame_ms.toFixed(1)} ms`);
   console.log(`wasm module ${report.wasm_bytes} bytes, page JS ${report.js_bytes} bytes`);
   // The speed itself is recorded in BENCHMARKS.md, not asserted here.
 });

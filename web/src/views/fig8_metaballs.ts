@@ -3,8 +3,9 @@
 // metaballs); the metaballs are shown twice: left as a marching-cubes mesh
 // of the core's field on a grid (three.js's MarchingCubes addon, for the eye
 // only), right ray traced by the core itself (`render` through wasm, with
-// the answers drawn over it), at 512 × 512 when still and at 96 × 96
-// (scaled up) while dragging.
+// the answers drawn over it) at 512 × 512 in a Web Worker once the scene
+// holds still, and at once at 96 × 96 (scaled up, shapes only) on every
+// change.
 import * as THREE from 'three';
 import { MarchingCubes } from 'three/examples/jsm/objects/MarchingCubes.js';
 import { core, Doc, Output } from '../core';
@@ -33,6 +34,8 @@ export class Fig8MetaballsView extends Base3DView {
   private canvas!: HTMLCanvasElement;
   private cubes: MarchingCubes | null = null;
   private timer: number | undefined;
+  private busy = false;
+  private again = false;
   private rt = { side: 0, ms: 0, key: '' };
   private mcMs = 0;
 
@@ -68,7 +71,8 @@ export class Fig8MetaballsView extends Base3DView {
       const t = this.stage3.controls.target;
       const r = (x: number) => Math.round(x * 1e4) / 1e4;
       this.doc.camera = { ...this.cam(), eye: [r(c.x), r(c.y), r(c.z)], look_at: [r(t.x), r(t.y), r(t.z)] };
-      this.rayTrace(FULL);
+      this.preview();
+      this.requestFull();
     });
   }
 
@@ -120,12 +124,8 @@ export class Fig8MetaballsView extends Base3DView {
     this.mcMs = performance.now() - t0;
   }
 
-  /** The core's picture of the scene at side × side, drawn over the whole canvas. */
-  private rayTrace(side: number): void {
-    const doc = { ...this.doc, camera: { ...this.cam(), width: side, height: side } };
-    const t0 = performance.now();
-    const rgb = core.render(doc);
-    this.rt = { side, ms: performance.now() - t0, key: JSON.stringify(this.doc) };
+  /** Draws the core's side × side RGB picture over the whole canvas. */
+  private paint(rgb: Uint8Array, side: number): void {
     const img = new ImageData(side, side);
     for (let i = 0; i < side * side; i++) {
       img.data[4 * i] = rgb[3 * i];
@@ -140,12 +140,53 @@ export class Fig8MetaballsView extends Base3DView {
     const ctx = this.canvas.getContext('2d')!;
     ctx.imageSmoothingEnabled = side < FULL;
     ctx.drawImage(small, 0, 0, FULL, FULL);
-    this.showNumbers();
   }
 
-  protected dragEnded(): void {
+  /** The scene with the ray tracer's picture size. */
+  private sized(side: number, overlays: boolean): Doc {
+    return { ...this.doc, queries: overlays ? this.doc.queries : [], camera: { ...this.cam(), width: side, height: side } };
+  }
+
+  /** The quick picture, at once on the page's thread: PREVIEW², the shapes only (no answers drawn over it). */
+  private preview(): void {
+    const t0 = performance.now();
+    const rgb = core.render(this.sized(PREVIEW, false));
+    this.rt = { side: PREVIEW, ms: performance.now() - t0, key: JSON.stringify(this.doc) };
+    this.paint(rgb, PREVIEW);
+  }
+
+  /** The full picture with the answers drawn over it, in the worker, once the scene holds still. */
+  private requestFull(): void {
     window.clearTimeout(this.timer);
-    this.rayTrace(FULL);
+    this.timer = window.setTimeout(() => this.sendFull(), 150);
+  }
+
+  private sendFull(): void {
+    if (this.busy) {
+      this.again = true;
+      return;
+    }
+    this.busy = true;
+    const key = JSON.stringify(this.doc);
+    core
+      .renderAsync(this.sized(FULL, true))
+      .then(({ rgb, ms }) => {
+        if (key !== JSON.stringify(this.doc) || !this.canvas.isConnected) return;
+        this.paint(rgb, FULL);
+        this.rt = { side: FULL, ms, key };
+        this.showNumbers();
+      })
+      .catch((e: Error) => {
+        const errors = document.getElementById('errors');
+        if (errors) errors.textContent = `ray tracing: ${e.message}`;
+      })
+      .finally(() => {
+        this.busy = false;
+        if (this.again) {
+          this.again = false;
+          this.sendFull();
+        }
+      });
   }
 
   protected draw(): void {
@@ -159,15 +200,8 @@ export class Fig8MetaballsView extends Base3DView {
     if (g?.closest) s.dynamic.add(dot(g.closest.a.point, 0.04, 0x111111));
     s.render();
     // Progressive: a quick picture now, the full one once the scene holds still.
-    window.clearTimeout(this.timer);
-    if (s.dragging || this.rt.side === FULL) {
-      this.rayTrace(PREVIEW);
-      this.timer = window.setTimeout(() => {
-        if (!this.stage3.dragging) this.rayTrace(FULL);
-      }, 300);
-    } else {
-      this.rayTrace(FULL);
-    }
+    this.preview();
+    this.requestFull();
   }
 
   protected rows(_out: Output): Row[] {
@@ -181,7 +215,7 @@ export class Fig8MetaballsView extends Base3DView {
     const g = this.result('gap');
     rows.push(['distance', fmt(g?.distance, 10)]);
     if (g?.closest) rows.push(['closest on patch (u, v)', fmtPt(g.closest.a.param)]);
-    rows.push(['ray traced (core, wasm)', this.rt.side ? `${this.rt.side} × ${this.rt.side} in ${this.rt.ms.toFixed(1)} ms` : '—']);
+    rows.push(['ray traced (core, wasm)', this.rt.side ? `${this.rt.side} × ${this.rt.side} in ${this.rt.ms.toFixed(1)} ms${this.rt.side === FULL ? ' (in a worker, answers drawn by the core)' : ' (preview, shapes only)'}` : '—']);
     rows.push(['marching cubes', `${GRID + 1}³ field samples from the core + mesh: ${this.mcMs.toFixed(1)} ms`]);
     return rows;
   }
