@@ -9,7 +9,7 @@ export type Vec = number[];
 export interface Shape { type: string; [field: string]: any }
 export interface Query { id: string; op: string; a: string; b: string }
 export interface Doc { version: 1; tolerance?: number; shapes: Record<string, Shape>; queries: Query[]; [extra: string]: unknown }
-export interface Place { param?: number[]; point: Vec; tangent?: boolean; kind?: string; param_interval?: number[] }
+export interface Place { param?: number[]; param_b?: number[]; point: Vec; tangent?: boolean; kind?: string; param_interval?: number[] }
 export interface Stats { subdivisions: number; clips: number; newton_steps?: number; micros: number }
 export interface Result {
   id: string; op: string; stats: Stats; error?: string;

@@ -240,6 +240,17 @@ test('every view loads without console errors, draws, and shows the core numbers
       // The shaded patch (light blue) and the red intersection curves.
       assert.ok(shot.count(SURFACE_BLUE) > 5000, `${id}: no shaded surface`);
       assert.ok(shot.count(RED) > 30, `${id}: no intersection curve drawn`);
+      // Purple where the space curve pierces the patch (the core's points).
+      const out = await shown(page);
+      const pierce = out.results.find((r) => r.id === 'wire-pierces');
+      assert.ok(pierce.points.length > 0, 'the curve pierces the patch');
+      const purple = near([0x7a, 0x1f, 0xa2], 40);
+      const seen = [];
+      for (const p of pierce.points) {
+        const at = await pixelOf(page, p.point);
+        seen.push(shot.around(at.x, at.y, 5, purple));
+      }
+      assert.ok(seen.every((n) => n > 3), `pierce points not drawn: ${seen}`);
     } else if (NEW3D.includes(id)) {
       await checkPicture(page, id, shot);
     } else {

@@ -21,7 +21,7 @@ interface Handle3 {
 export class SpheresPatchView extends BaseView {
   id = 'spheres-patch';
   title = 'Figures 6 and 7: spheres against a rational bicubic patch and a space curve';
-  note = 'Drag a ball, the point (orange) or a control point of the space curve (dark) in the view plane; drag elsewhere to orbit. Red: the intersection curves of the patch with the big ball and the crossings of the curve; black lines: closest points.';
+  note = 'Drag a ball, the point (orange) or a control point of the space curve (dark) in the view plane; drag elsewhere to orbit. Red: the intersection curves of the patch with both balls and the crossings of the curve with the big ball; purple: where the curve pierces the patch; black lines: closest points.';
   private renderer!: THREE.WebGLRenderer;
   private scene3 = new THREE.Scene();
   private camera = new THREE.PerspectiveCamera(40, 760 / 560, 0.1, 100);
@@ -60,7 +60,7 @@ export class SpheresPatchView extends BaseView {
         ball: { type: 'sphere', center: [0.2, 0.1, 0.4], radius: 0.8 },
         probe: { type: 'sphere', center: [-0.9, 0.8, 1.5], radius: 0.3 },
         q: { type: 'point', at: [0.8, -0.7, 1.2] },
-        wire: { type: 'bezier_curve', points: [[-1.4, -1.0, 1.3], [-0.5, 0.3, 1.9], [0.5, -0.4, -0.3], [1.4, 0.9, 1.2]], weights: [1, 1.3, 0.8, 1] },
+        wire: { type: 'bezier_curve', points: [[-1.4, -1.0, 1.3], [-0.5, 0.3, 1.9], [0.5, -0.4, -1.5], [1.4, 0.9, 1.2]], weights: [1, 1.3, 0.8, 1] },
       },
       queries: [
         { id: 'ball-curves', op: 'intersect', a: 'patch', b: 'ball' },
@@ -69,6 +69,8 @@ export class SpheresPatchView extends BaseView {
         { id: 'point-gap', op: 'distance', a: 'patch', b: 'q' },
         { id: 'wire-crossings', op: 'intersect', a: 'wire', b: 'ball' },
         { id: 'wire-probe', op: 'distance', a: 'wire', b: 'probe' },
+        { id: 'probe-curves', op: 'intersect', a: 'patch', b: 'probe' },
+        { id: 'wire-pierces', op: 'intersect', a: 'wire', b: 'patch' },
       ],
     };
   }
@@ -189,7 +191,14 @@ export class SpheresPatchView extends BaseView {
       dot.position.set(pt.point[0], pt.point[1], pt.point[2]);
       this.dynamic.add(dot);
     }
-    for (const c of this.result('ball-curves')?.curves ?? []) {
+    for (const pt of this.result('wire-pierces')?.points ?? []) {
+      // Drawn over everything, after the transparent balls (a marker).
+      const dot = new THREE.Mesh(new THREE.SphereGeometry(0.05, 12, 8), new THREE.MeshBasicMaterial({ color: 0x7a1fa2, depthTest: false, transparent: true }));
+      dot.renderOrder = 10;
+      dot.position.set(pt.point[0], pt.point[1], pt.point[2]);
+      this.dynamic.add(dot);
+    }
+    for (const c of [...(this.result('ball-curves')?.curves ?? []), ...(this.result('probe-curves')?.curves ?? [])]) {
       // A thin tube through the exact curve points (WebGL draws lines 1 px wide).
       if (c.xyz.length < 2) continue;
       const path = new THREE.CatmullRomCurve3(c.xyz.map((p) => new THREE.Vector3(p[0], p[1], p[2])), c.closed);
@@ -267,6 +276,13 @@ export class SpheresPatchView extends BaseView {
     }
   }
 
+  /** Page coordinates of a model point (for the tests' pixel checks). */
+  toPage(c: number[]): { x: number; y: number } {
+    const r = this.renderer.domElement.getBoundingClientRect();
+    const p = new THREE.Vector3(c[0], c[1], c[2]).project(this.camera);
+    return { x: r.left + ((p.x + 1) / 2) * r.width, y: r.top + ((1 - p.y) / 2) * r.height };
+  }
+
   handleScreen() {
     const r = this.renderer.domElement.getBoundingClientRect();
     return this.handles().map((h) => {
@@ -291,6 +307,10 @@ export class SpheresPatchView extends BaseView {
     const w = this.result('wire-crossings');
     rows.push(['curve × ball: crossings', (w?.points ?? []).map((p) => fmt(p.param?.[0], 8)).join(', ') || 'none']);
     rows.push(['curve × ball: inside', (w?.inside ?? []).map((iv) => `[${fmt(iv[0], 6)}, ${fmt(iv[1], 6)}]`).join(' ') || 'none']);
+    const pc = this.result('probe-curves');
+    rows.push(['probe: intersection curves', String(pc?.curves?.length ?? 0) + (pc?.curves?.length ? ` (${pc.curves.map((k) => `${k.xyz.length} pts${k.closed ? ', closed' : ''}`).join('; ')})` : '')]);
+    const wi = this.result('wire-pierces');
+    rows.push(['curve × patch: pierces at t', (wi?.points ?? []).map((p) => `${fmt(p.param?.[0], 8)} (u, v) ${fmtPt(p.param_b)}`).join('; ') || 'none']);
     const wp = this.result('wire-probe');
     rows.push(['curve × probe: distance', fmt(wp?.distance, 10)]);
     if (wp?.closest && (wp.distance ?? 0) > 0) rows.push(['curve × probe: closest t', fmt(wp.closest.a.param?.[0], 8)]);
