@@ -170,6 +170,11 @@ async function checkPicture(page, id, shot) {
     // The red triangle sits at the ball center the core reports.
     const at = await pixelOf(page, c.center);
     assert.ok(shot.around(at.x, at.y, 12, RED) > 20, `no contact triangle at ${JSON.stringify(at)}`);
+    // The ball at time s: its intersection curve (purple) where the core traced it.
+    const curve = res('ball-curves').curves[0];
+    assert.ok(curve, 'the ball at time s cuts the patch');
+    const p = await pixelOf(page, curve.xyz[Math.floor(curve.xyz.length / 2)]);
+    assert.ok(shot.around(p.x, p.y, 6, near([0x7a, 0x1f, 0xa2], 70)) > 0, `no intersection curve at ${JSON.stringify(p)}`);
   } else if (id === 'fig7-patches') {
     for (let i = 0; i < 4; i++) {
       const r = res(`gap${i}`);

@@ -1,20 +1,22 @@
 // Figure 6: a triangle's bounding sphere moving along a rational cubic
 // against a rational bicubic patch: the first contact of the swept ball
 // (`first_contact` of a `swept_sphere`), the ball and the triangle drawn
-// where they first touch.
+// where they first touch; and the ball at a chosen time s of the path (a
+// `sphere` placed at the core's P(s)) with its intersection curves on the patch.
 import * as THREE from 'three';
 import { core, Doc, Output } from '../core';
 import { fmt, fmtPt, Row } from '../framework';
-import { dot, Handle3, line, netHandles, points, polygonHandles, surfaceMesh } from '../stage3d';
+import { dot, Handle3, line, netHandles, points, polygonHandles, surfaceMesh, tube } from '../stage3d';
 import { Base3DView } from './base3d';
 import scene from '../scenes/fig6_swept.json';
 
 type Sweep = { radius: number; path: { type: string; points: number[][]; weights?: number[] } };
+type Ball = { center: number[]; radius: number };
 
 export class Fig6SweptView extends Base3DView {
   id = 'fig6-swept';
   title = "Figure 6: a triangle's bounding sphere moving along a rational curve against a patch";
-  note = 'The ball (the bounding sphere of the triangle) travels along the rational cubic; red: where it first touches the patch, and the triangle there. Drag the path control points (blue) or the patch control points (dark); radius and weights are sliders.';
+  note = 'The ball (the bounding sphere of the triangle) travels along the rational cubic; red: where it first touches the patch, and the triangle there. Purple: the ball at time s (slider) and its intersection curves with the patch. Drag the path control points (blue) or the patch control points (dark); radius, s and weights are sliders.';
   protected eye = [3.4, -4.6, 3.8];
   protected target = [0, 0, 0.5];
 
@@ -33,10 +35,31 @@ export class Fig6SweptView extends Base3DView {
     ];
   }
 
+  /** The time s at which the ball is shown with its intersection curves (saved with the scene). */
+  private time(): number {
+    return (this.doc.playground as { time?: number } | undefined)?.time ?? 0.5;
+  }
+
+  /** The ball at time s: the sweep's radius, centered at the core's P(s); then the queries. */
+  queryFrame(): { ms: number; out: Output } {
+    const ball = this.doc.shapes.ball as unknown as Ball | undefined;
+    if (ball) {
+      const s = this.time();
+      ball.center = Array.from(core.sampleCurveBetween(this.pathDoc(), 'path', s, s, 1).slice(0, 3));
+      ball.radius = this.sweep().radius;
+    }
+    return super.queryFrame();
+  }
+
   protected buildControls(el: HTMLElement): void {
     this.slider(el, 'radius', 0.05, 0.8, 0.01, this.sweep().radius, (v) => {
       this.sweep().radius = v;
     });
+    if (this.doc.shapes.ball) {
+      this.slider(el, 'time s', 0, 1, 0.005, this.time(), (v) => {
+        this.doc.playground = { ...(this.doc.playground as object), time: v };
+      });
+    }
     const path = this.sweep().path;
     if (!path.weights) path.weights = path.points.map(() => 1);
     path.weights.forEach((w, i) =>
@@ -80,6 +103,11 @@ export class Fig6SweptView extends Base3DView {
       s.dynamic.add(dot(p, r, 0x3a9a6a, 0.15));
       s.dynamic.add(this.triangle(p, r, 0x77aa88, 0.5));
     }
+    const ball = this.doc.shapes.ball as unknown as Ball | undefined;
+    if (ball) {
+      s.dynamic.add(dot(ball.center, ball.radius, 0x7a4fc2, 0.25));
+      for (const c of this.result('ball-curves')?.curves ?? []) s.dynamic.add(tube(c.xyz, c.closed, 0x7a1fa2));
+    }
     if (hit?.hit) {
       const c = hit.center as number[];
       const at = (hit.at as { point: number[] }).point;
@@ -104,6 +132,12 @@ export class Fig6SweptView extends Base3DView {
       rows.push(['clearance', fmt(h.clearance as number, 10)]);
     }
     rows.push(['ball radius', fmt(this.sweep().radius, 4)]);
+    const bc = this.result('ball-curves');
+    if (bc) {
+      const curves = bc.curves ?? [];
+      rows.push([`ball at s = ${fmt(this.time(), 4)}`, fmtPt((this.doc.shapes.ball as unknown as Ball).center)]);
+      rows.push(['  its intersection curves', `${curves.length}${curves.length ? ` (${curves.map((k) => `${k.xyz.length} pts${k.closed ? ', closed' : ''}`).join('; ')})` : ''}`]);
+    }
     return rows;
   }
 
