@@ -8,8 +8,8 @@ export type Vec = number[];
 // eslint-disable-next-line @typescript-eslint/no-explicit-any
 export interface Shape { type: string; [field: string]: any }
 export interface Query { id: string; op: string; a: string; b: string }
-export interface Doc { version: 1; tolerance?: number; shapes: Record<string, Shape>; queries: Query[] }
-export interface Place { param?: number[]; point: Vec; tangent?: boolean; kind?: string; param_interval?: number[] }
+export interface Doc { version: 1; tolerance?: number; shapes: Record<string, Shape>; queries: Query[]; [extra: string]: unknown }
+export interface Place { param?: number[]; param_b?: number[]; point: Vec; tangent?: boolean; kind?: string; param_interval?: number[] }
 export interface Stats { subdivisions: number; clips: number; newton_steps?: number; micros: number }
 export interface Result {
   id: string; op: string; stats: Stats; error?: string;
@@ -21,6 +21,10 @@ export interface Result {
   [field: string]: unknown;
 }
 export interface Output { version: 1; results: Result[] }
+
+/** `bezclip bounce` output (figure 9). */
+export interface Contact { time: number; obstacle: string; center: number[]; at: number[]; param?: number[]; normal: number[]; velocity_in: number[]; velocity_out: number[] }
+export interface Bounces { version: 1; flights: { t0: number; t1: number; control_points: number[][]; samples: number[][] }[]; contacts: Contact[]; trajectory: number[][]; stop: string }
 
 export interface TraceStep { t0: number; t1: number; coeffs: number[]; action: 'clip' | 'split' | 'discard' | 'root'; to?: number[]; at?: number; t?: number; root?: number }
 export interface TracePiece { t0: number; t1: number; samples: number[][]; steps: TraceStep[]; roots: number[]; truncated: boolean }
@@ -36,6 +40,28 @@ export function loadCore(): Promise<void> {
 
 const text = (doc: Doc) => JSON.stringify(doc);
 
+let worker: Worker | null = null;
+let nextId = 0;
+const waiting = new Map<number, { ok: (r: { rgb: Uint8Array; ms: number }) => void; fail: (e: Error) => void }>();
+
+/** The core's `render` in a Web Worker (its own instance of the same module): the RGB bytes and the time it took there. */
+function renderInWorker(doc: Doc): Promise<{ rgb: Uint8Array; ms: number }> {
+  if (!worker) {
+    worker = new Worker(new URL('./render_worker.ts', import.meta.url), { type: 'module' });
+    worker.onmessage = (e: MessageEvent<{ id: number; rgb?: Uint8Array; ms?: number; error?: string }>) => {
+      const w = waiting.get(e.data.id);
+      waiting.delete(e.data.id);
+      if (e.data.error !== undefined) w?.fail(new Error(e.data.error));
+      else w?.ok({ rgb: e.data.rgb!, ms: e.data.ms! });
+    };
+  }
+  const id = nextId++;
+  return new Promise((ok, fail) => {
+    waiting.set(id, { ok, fail });
+    worker!.postMessage({ id, text: text(doc) });
+  });
+}
+
 export const core = {
   version: (): string => wasm.version(),
   /** Problem lines of a document (empty when good). */
@@ -50,6 +76,15 @@ export const core = {
   sampleSurface: (doc: Doc, name: string, n: number): Float64Array => wasm.sample_surface(text(doc), name, n),
   sampleField: (doc: Doc, name: string, x0: number, y0: number, x1: number, y1: number, nx: number, ny: number): Float64Array =>
     wasm.sample_field(text(doc), name, x0, y0, x1, y1, nx, ny),
+  /** Grid of the metaball field, (n + 1)³ nodes over [lo, hi], x fastest. */
+  sampleFieldGrid: (doc: Doc, name: string, lo: number[], hi: number[], n: number): Float64Array =>
+    wasm.sample_field_grid(text(doc), name, new Float64Array(lo), new Float64Array(hi), n),
+  /** Figure 9: what `bezclip bounce` prints for the scene. */
+  bounce: (doc: Doc): Bounces => JSON.parse(wasm.bounce(text(doc))),
+  /** The core's ray-traced picture of a scene with a `camera` (RGB bytes, rows from the top). */
+  render: (doc: Doc): Uint8Array => wasm.render(text(doc)),
+  /** The same, off the page's thread. */
+  renderAsync: renderInWorker,
   clipTrace: (doc: Doc, curve: string, sphere: string, samples: number): Trace =>
     JSON.parse(wasm.clip_trace(text(doc), curve, sphere, samples)),
 };
