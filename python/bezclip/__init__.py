@@ -6,8 +6,10 @@ Shapes are the FORMAT.md types (:class:`BezierCurve`, :class:`BezierSurface`,
 (:func:`distance`, :func:`intersect`, :func:`extrema`, :func:`touches`) or
 methods of the shapes, returning small typed results. :func:`run` and
 :func:`load` run whole FORMAT.md documents as ``bezclip query`` does.
-:class:`Model` holds many surfaces and answers batches of numpy points or
-balls on every core with the GIL released; :func:`check` is the clearance
+:func:`raycast` and :func:`first_contact` answer one ray or one swept ball.
+:class:`Model` holds many surfaces (or curves, meshes, metaballs) and answers
+batches of numpy points, balls, rays and swept balls on every core with the
+GIL released; :func:`check` is the clearance
 report of ``bezclip check``. ``bezclip.dask`` maps the batch calls over dask
 arrays and dataframes; ``bezclip.mesh`` reads STL/OBJ/PLY through trimesh,
 ``bezclip.rhino`` .3dm files through rhino3dm, ``bezclip.step`` trimmed B-spline
@@ -41,8 +43,14 @@ from ._queries import (
     ExtremaResult,
     IntersectionCurve,
     IntersectResult,
+    AllRayHits,
+    FirstContactResult,
+    FirstContacts,
     Model,
     Place,
+    RaycastResult,
+    RayHit,
+    RayHits,
     SphereGaps,
     Stats,
     SurfaceIntersectResult,
@@ -50,8 +58,10 @@ from ._queries import (
     check,
     distance,
     extrema,
+    first_contact,
     intersect,
     load,
+    raycast,
     run,
     touches,
 )
@@ -64,6 +74,7 @@ __all__ = [
     "Plane", "Point", "Ray", "Segment", "Shape", "Sphere", "SweptSphere", "TriangleMesh", "shape_from_dict",
     "ClearanceReport", "ClosestPoints", "DistanceResult", "Document", "ExtremaResult", "IntersectionCurve",
     "IntersectResult", "Model", "Place", "SphereGaps", "Stats", "SurfaceIntersectResult", "TouchesResult",
-    "check", "distance", "extrema", "intersect", "load", "run", "touches",
+    "AllRayHits", "FirstContactResult", "FirstContacts", "RaycastResult", "RayHit", "RayHits",
+    "check", "distance", "extrema", "first_contact", "intersect", "load", "raycast", "run", "touches",
     "noisy_points", "teapot", "teapot_path",
 ]

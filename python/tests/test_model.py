@@ -120,7 +120,7 @@ def test_bad_radii(teapot):
 def test_bad_models():
     with pytest.raises(ValueError, match="at least one face"):
         bezclip.Model([])
-    with pytest.raises(ValueError, match=r"faces\[1\]: must be a surface or curve"):
+    with pytest.raises(ValueError, match=r"faces\[1\]: must be a surface, curve, TriangleMesh or Metaballs"):
         bezclip.Model([bezclip.teapot().surfaces()[0], Sphere([0, 0, 0], 1)])
 
 

@@ -13,16 +13,18 @@
 //! `ValueError` naming the argument and the index; a kernel failure is a
 //! `RuntimeError` naming the item.
 
-use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use serde_json::Value;
 
-use bezclip::batch::{map_items, Model, ModelClosest, ModelSphereGap};
+use bezclip::batch::{self, map_items, Model, ModelClosest, ModelContact, ModelRayHit, ModelSphereGap};
+use bezclip::curve::{Curve, RationalBezierCurve};
 use bezclip::document::{self, clearance};
 use bezclip::math::Vec3;
+use bezclip::motion;
 use bezclip::query::QueryOptions;
-use bezclip::shape::Sphere;
+use bezclip::shape::{Ray, Sphere, SweptSphere};
 
 /// The problem lines of a refused document as one `ValueError`.
 fn input_error(lines: Vec<String>) -> PyErr {
@@ -84,7 +86,8 @@ fn face_place(line: &str) -> String {
     line.to_string()
 }
 
-/// Surfaces or curves asked about as one shape, with batch calls.
+/// Surfaces, curves, triangle meshes or metaballs asked about as one
+/// shape, with batch calls.
 #[pyclass(name = "Model", module = "bezclip._bezclip", frozen)]
 struct PyModel {
     model: Model,
@@ -122,6 +125,66 @@ fn radii_slice<'a>(arr: &'a PyReadonlyArray1<'_, f64>, n: usize) -> PyResult<&'a
     Ok(s)
 }
 
+/// A float64 (N, K, D) array of Bézier path control points, checked:
+/// C-contiguous, D = dim, N >= 1, 2 <= K <= MAX_DEGREE + 1, every number
+/// finite. Returns the flat slice and K.
+fn paths_slice<'a>(arr: &'a PyReadonlyArray3<'_, f64>, dim: usize) -> PyResult<(&'a [f64], usize)> {
+    let shape = arr.shape();
+    let (n, k, d) = (shape[0], shape[1], shape[2]);
+    if d != dim {
+        return Err(PyValueError::new_err(format!("paths: expected shape (N, K, {dim}), got ({n}, {k}, {d})")));
+    }
+    if n == 0 {
+        return Err(PyValueError::new_err("paths: empty array (N = 0)"));
+    }
+    if !(2..=document::MAX_DEGREE + 1).contains(&k) {
+        return Err(PyValueError::new_err(format!(
+            "paths: K = {k} control points per path; a Bézier path has 2 to {} (degree 1 to {})",
+            document::MAX_DEGREE + 1,
+            document::MAX_DEGREE
+        )));
+    }
+    let s = arr.as_slice().map_err(|_| PyValueError::new_err("paths: array is not C-contiguous (use numpy.ascontiguousarray(paths))"))?;
+    if let Some(j) = s.iter().position(|x| !x.is_finite()) {
+        return Err(PyValueError::new_err(format!("paths[{}, {}, {}]: not a finite number ({})", j / (k * d), (j / d) % k, j % d, s[j])));
+    }
+    Ok((s, k))
+}
+
+/// A float64 (N, K) array of path weights, checked: C-contiguous, the
+/// shape of the paths, finite and > 0.
+fn weights_slice<'a>(arr: &'a PyReadonlyArray2<'_, f64>, n: usize, k: usize) -> PyResult<&'a [f64]> {
+    let shape = arr.shape();
+    if shape[0] != n || shape[1] != k {
+        return Err(PyValueError::new_err(format!("weights: expected shape ({n}, {k}) to match paths, got ({}, {})", shape[0], shape[1])));
+    }
+    let s =
+        arr.as_slice().map_err(|_| PyValueError::new_err("weights: array is not C-contiguous (use numpy.ascontiguousarray(weights))"))?;
+    if let Some(j) = s.iter().position(|w| !(w.is_finite() && *w > 0.0)) {
+        return Err(PyValueError::new_err(format!("weights[{}, {}]: weight must be finite and > 0 (got {})", j / k, j % k, s[j])));
+    }
+    Ok(s)
+}
+
+/// Rejects zero rows (ray directions, which have no unit vector).
+fn nonzero_rows(s: &[f64], name: &str, dim: usize) -> PyResult<()> {
+    match s.chunks(dim).position(|r| r.iter().all(|x| *x == 0.0)) {
+        Some(i) => Err(PyValueError::new_err(format!("{name}[{i}]: direction must be non-zero"))),
+        None => Ok(()),
+    }
+}
+
+/// A finite vector of `dim` numbers.
+fn vector(v: &[f64], name: &str, dim: usize) -> PyResult<Vec3> {
+    if v.len() != dim {
+        return Err(PyValueError::new_err(format!("{name}: expected {dim} numbers, got {}", v.len())));
+    }
+    if let Some(k) = v.iter().position(|x| !x.is_finite()) {
+        return Err(PyValueError::new_err(format!("{name}[{k}]: not a finite number ({})", v[k])));
+    }
+    Ok(point_at(v, 0, dim))
+}
+
 fn point_at(s: &[f64], i: usize, dim: usize) -> Vec3 {
     let mut p = [0.0; 3];
     p[..dim].copy_from_slice(&s[i * dim..i * dim + dim]);
@@ -132,12 +195,74 @@ fn batch_error(e: bezclip::batch::BatchError) -> PyErr {
     PyRuntimeError::new_err(e.to_string())
 }
 
+type RayArrays<'py> = (
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<i64>>,
+    Bound<'py, PyAny>,
+    Bound<'py, PyAny>,
+    Bound<'py, PyAny>,
+    Bound<'py, PyArray1<bool>>,
+);
+type RaysOut<'py> = (Bound<'py, PyArray1<bool>>, RayArrays<'py>, Option<(Bound<'py, PyArray1<i64>>, RayArrays<'py>)>);
+type ContactArrays<'py> = (
+    Bound<'py, PyArray1<bool>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<i64>>,
+    Bound<'py, PyAny>,
+    Bound<'py, PyAny>,
+    Bound<'py, PyAny>,
+    Bound<'py, PyAny>,
+    Bound<'py, PyArray1<f64>>,
+);
 type ClosestArrays<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<i64>>, Bound<'py, PyAny>, Bound<'py, PyAny>);
 type GapArrays<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<i64>>, Bound<'py, PyAny>);
 
 /// Flat (n·k) values as an (n, k) array (the buffer is moved, not copied).
 fn matrix<'py>(py: Python<'py>, v: Vec<f64>, n: usize, k: usize) -> PyResult<Bound<'py, PyAny>> {
     Ok(PyArray1::from_vec(py, v).reshape([n, k])?.into_any())
+}
+
+/// Per-hit arrays (distance, face, param, point, normal, tangent) of a
+/// list of hits; `None` slots are misses (inf, -1, NaN, false).
+fn hit_arrays<'py>(py: Python<'py>, hits: &[Option<&ModelRayHit>], dim: usize) -> PyResult<RayArrays<'py>> {
+    let n = hits.len();
+    let dist: Vec<f64> = hits.iter().map(|h| h.map_or(f64::INFINITY, |h| h.distance)).collect();
+    let face: Vec<i64> = hits.iter().map(|h| h.map_or(-1, |h| h.face as i64)).collect();
+    let param: Vec<f64> = hits.iter().flat_map(|h| h.map_or([f64::NAN; 2], |h| h.param)).collect();
+    let xyz: Vec<f64> = hits.iter().flat_map(|h| h.map_or([f64::NAN; 3], |h| h.point)[..dim].to_vec()).collect();
+    let normal: Vec<f64> = hits.iter().flat_map(|h| h.map_or([f64::NAN; 3], |h| h.normal)[..dim].to_vec()).collect();
+    let tangent: Vec<bool> = hits.iter().map(|h| h.is_some_and(|h| h.tangent)).collect();
+    Ok((
+        PyArray1::from_vec(py, dist),
+        PyArray1::from_vec(py, face),
+        matrix(py, param, n, 2)?,
+        matrix(py, xyz, n, dim)?,
+        matrix(py, normal, n, dim)?,
+        PyArray1::from_vec(py, tangent),
+    ))
+}
+
+/// The arrays of N first contacts.
+fn contact_arrays<'py>(py: Python<'py>, res: &[ModelContact], dim: usize) -> PyResult<ContactArrays<'py>> {
+    let n = res.len();
+    let hit: Vec<bool> = res.iter().map(|c| c.hit).collect();
+    let time: Vec<f64> = res.iter().map(|c| c.time).collect();
+    let face: Vec<i64> = res.iter().map(|c| c.face as i64).collect();
+    let param: Vec<f64> = res.iter().flat_map(|c| c.param).collect();
+    let xyz: Vec<f64> = res.iter().flat_map(|c| c.point[..dim].to_vec()).collect();
+    let center: Vec<f64> = res.iter().flat_map(|c| c.center[..dim].to_vec()).collect();
+    let normal: Vec<f64> = res.iter().flat_map(|c| c.normal[..dim].to_vec()).collect();
+    let clearance: Vec<f64> = res.iter().map(|c| c.clearance).collect();
+    Ok((
+        PyArray1::from_vec(py, hit),
+        PyArray1::from_vec(py, time),
+        PyArray1::from_vec(py, face),
+        matrix(py, param, n, 2)?,
+        matrix(py, xyz, n, dim)?,
+        matrix(py, center, n, dim)?,
+        matrix(py, normal, n, dim)?,
+        PyArray1::from_vec(py, clearance),
+    ))
 }
 
 #[pymethods]
@@ -191,6 +316,149 @@ impl PyModel {
         self.model.is_surface()
     }
 
+    /// The FORMAT.md type of the faces: "surface", "curve",
+    /// "triangle_mesh" or "metaballs".
+    #[getter]
+    fn kind(&self) -> &'static str {
+        self.model.kind_name()
+    }
+
+    /// Hits of N rays: (hit (N,), first-hit arrays (distance, face, param,
+    /// point, normal, tangent), and with `all_hits` (offsets (N + 1,),
+    /// every-hit arrays) where the hits of ray i are offsets[i]..offsets[i
+    /// + 1]). The GIL is released.
+    #[pyo3(signature = (origins, directions, all_hits = false, threads = 0))]
+    fn raycasts<'py>(
+        &self,
+        py: Python<'py>,
+        origins: PyReadonlyArray2<'py, f64>,
+        directions: PyReadonlyArray2<'py, f64>,
+        all_hits: bool,
+        threads: usize,
+    ) -> PyResult<RaysOut<'py>> {
+        let dim = self.model.dim();
+        let o = points_slice(&origins, "origins", dim)?;
+        let d = points_slice(&directions, "directions", dim)?;
+        let n = o.len() / dim;
+        if d.len() != o.len() {
+            return Err(PyValueError::new_err(format!(
+                "directions: expected shape ({n}, {dim}) to match origins, got ({}, {dim})",
+                d.len() / dim
+            )));
+        }
+        nonzero_rows(d, "directions", dim)?;
+        let opts = QueryOptions::with_tolerance(self.tolerance);
+        let model = &self.model;
+        let res: Vec<Vec<ModelRayHit>> = py
+            .allow_threads(|| {
+                let rays: Vec<Ray> = (0..n).map(|i| Ray { origin: point_at(o, i, dim), direction: point_at(d, i, dim) }).collect();
+                batch::raycasts(model, &rays, all_hits, threads, &opts)
+            })
+            .map_err(batch_error)?;
+        let hit: Vec<bool> = res.iter().map(|h| !h.is_empty()).collect();
+        let first: Vec<Option<&ModelRayHit>> = res.iter().map(|h| h.first()).collect();
+        let first = hit_arrays(py, &first, dim)?;
+        let all = if all_hits {
+            let mut offsets = Vec::with_capacity(n + 1);
+            offsets.push(0i64);
+            let mut every: Vec<Option<&ModelRayHit>> = Vec::new();
+            for h in &res {
+                every.extend(h.iter().map(Some));
+                offsets.push(every.len() as i64);
+            }
+            Some((PyArray1::from_vec(py, offsets), hit_arrays(py, &every, dim)?))
+        } else {
+            None
+        };
+        Ok((PyArray1::from_vec(py, hit), first, all))
+    }
+
+    /// First contacts of N balls on Bézier paths: `paths` (N, K, dim)
+    /// control points (time is the curve parameter in [0, 1]), `radii`
+    /// (N,), optional `weights` (N, K). Returns (hit, time, face, param,
+    /// point, center, normal, clearance). The GIL is released.
+    #[pyo3(signature = (paths, radii, weights = None, threads = 0))]
+    fn first_contacts<'py>(
+        &self,
+        py: Python<'py>,
+        paths: PyReadonlyArray3<'py, f64>,
+        radii: PyReadonlyArray1<'py, f64>,
+        weights: Option<PyReadonlyArray2<'py, f64>>,
+        threads: usize,
+    ) -> PyResult<ContactArrays<'py>> {
+        let dim = self.model.dim();
+        let (p, k) = paths_slice(&paths, dim)?;
+        let n = p.len() / (k * dim);
+        let w = match &weights {
+            Some(w) => Some(weights_slice(w, n, k)?),
+            None => None,
+        };
+        let r = radii_slice(&radii, n)?;
+        let opts = QueryOptions::with_tolerance(self.tolerance);
+        let model = &self.model;
+        let res = py
+            .allow_threads(|| {
+                let swept: Vec<SweptSphere> = (0..n)
+                    .map(|i| {
+                        let cps: Vec<Vec3> = (0..k).map(|j| point_at(p, i * k + j, dim)).collect();
+                        let bezier = RationalBezierCurve::new(&cps, w.map(|w| &w[i * k..(i + 1) * k]), dim);
+                        SweptSphere { radius: r[i], path: Curve::from_bezier(bezier) }
+                    })
+                    .collect();
+                batch::first_contacts(model, &swept, threads, &opts)
+            })
+            .map_err(batch_error)?;
+        contact_arrays(py, &res, dim)
+    }
+
+    /// First contacts of N balls thrown from `starts` (N, dim) with
+    /// `velocities` (N, dim) under constant `gravity` (dim numbers), over
+    /// the times [0, duration] (exact parabolas, `bezclip.motion`): the
+    /// arrays of `first_contacts`, with `time` the physical time. The GIL
+    /// is released.
+    #[pyo3(signature = (starts, velocities, gravity, duration, radii, threads = 0))]
+    #[allow(clippy::too_many_arguments)]
+    fn first_contacts_parabolas<'py>(
+        &self,
+        py: Python<'py>,
+        starts: PyReadonlyArray2<'py, f64>,
+        velocities: PyReadonlyArray2<'py, f64>,
+        gravity: Vec<f64>,
+        duration: f64,
+        radii: PyReadonlyArray1<'py, f64>,
+        threads: usize,
+    ) -> PyResult<ContactArrays<'py>> {
+        let dim = self.model.dim();
+        let s = points_slice(&starts, "starts", dim)?;
+        let v = points_slice(&velocities, "velocities", dim)?;
+        let n = s.len() / dim;
+        if v.len() != s.len() {
+            return Err(PyValueError::new_err(format!(
+                "velocities: expected shape ({n}, {dim}) to match starts, got ({}, {dim})",
+                v.len() / dim
+            )));
+        }
+        let g = vector(&gravity, "gravity", dim)?;
+        if !(duration.is_finite() && duration > 0.0) {
+            return Err(PyValueError::new_err(format!("duration: must be finite and > 0 (got {duration})")));
+        }
+        let r = radii_slice(&radii, n)?;
+        let opts = QueryOptions::with_tolerance(self.tolerance);
+        let model = &self.model;
+        let res = py
+            .allow_threads(|| {
+                let swept: Vec<SweptSphere> = (0..n)
+                    .map(|i| SweptSphere {
+                        radius: r[i],
+                        path: motion::parabola(&point_at(s, i, dim), &point_at(v, i, dim), &g, 0.0, duration, dim),
+                    })
+                    .collect();
+                batch::first_contacts(model, &swept, threads, &opts)
+            })
+            .map_err(batch_error)?;
+        contact_arrays(py, &res, dim)
+    }
+
     /// Closest points of N points: (distance (N,), face (N,), param (N, 2),
     /// point (N, dim)); `threads` 0 is every core. The GIL is released.
     #[pyo3(signature = (points, threads = 0))]
@@ -226,9 +494,7 @@ impl PyModel {
         let opts = QueryOptions::with_tolerance(self.tolerance);
         let model = &self.model;
         let res = py
-            .allow_threads(|| {
-                map_items(n, threads, |i| Ok(model.sphere_touches(&Sphere { center: point_at(c, i, dim), radius: r[i] }, &opts)))
-            })
+            .allow_threads(|| map_items(n, threads, |i| model.sphere_touches(&Sphere { center: point_at(c, i, dim), radius: r[i] }, &opts)))
             .map_err(batch_error)?;
         Ok(PyArray1::from_vec(py, res))
     }
