@@ -5,7 +5,8 @@ The model enters the graph once, as one delayed object: every chunk task
 depends on that key, so the scheduler sends the model to each worker once
 (dask.distributed keeps it in the worker's memory for all its chunks) and
 never once per chunk. Points travel in their chunks; each chunk is answered
-by ``Model.closest_points`` (or the sphere calls) on the worker, with
+by ``Model.closest_points`` (or the sphere, ray and first-contact calls)
+on the worker, with
 ``threads`` threads (default 1: one per dask worker thread). The results are
 identical to the single-machine call, item for item: the same kernel on the
 same numbers.
@@ -22,7 +23,15 @@ import numpy as np
 
 from ._queries import Model
 
-__all__ = ["closest_points", "closest_points_dataframe", "sphere_gaps", "sphere_touches"]
+__all__ = [
+    "closest_points",
+    "closest_points_dataframe",
+    "first_contacts",
+    "first_contacts_parabolas",
+    "raycasts",
+    "sphere_gaps",
+    "sphere_touches",
+]
 
 
 def _delayed_model(model: Model):
@@ -158,3 +167,128 @@ def sphere_touches(model: Model, centers, radii, threads: int = 1):
         for cb, rb, n in zip(c.to_delayed().ravel(), r.to_delayed().ravel(), c.chunks[0])
     ]
     return da.concatenate(parts, axis=0)
+
+
+def _paired(a, b, dim: int, names: Tuple[str, str]):
+    """Two (N, dim) dask arrays with the same row chunks."""
+    x = _rows(a, dim, names[0])
+    y = _rows(b, dim, names[1])
+    if y.shape[0] != x.shape[0]:
+        raise ValueError(f"{names[1]}: expected shape ({x.shape[0]}, {dim}) to match {names[0]}, got {y.shape}")
+    return x, y.rechunk((x.chunks[0], (dim,)))
+
+
+def _ray_block(o: np.ndarray, d: np.ndarray, model: Model, threads: int) -> np.ndarray:
+    """(n, 6 + 2 dim) float64: hit, distance, face, u, v, point, normal, tangent."""
+    if o.shape[0] == 0:
+        return np.empty((0, 6 + 2 * model.dim))
+    r = model.raycasts(np.ascontiguousarray(o), np.ascontiguousarray(d), False, threads)
+    return np.column_stack([r.hit, r.distance, r.face.astype(np.float64), r.param, r.point, r.normal, r.tangent]).astype(np.float64)
+
+
+def raycasts(model: Model, origins, directions, threads: int = 1) -> Tuple:
+    """First hits of N rays (dask ``origins``, ``directions`` (N, dim)): lazy
+    (hit, distance, face, param, point, normal, tangent), as
+    :class:`bezclip.RayHits` without ``all``."""
+    import dask
+    import dask.array as da
+
+    dim = model.dim
+    o, d = _paired(origins, directions, dim, ("origins", "directions"))
+    m = _delayed_model(model)
+    width = 6 + 2 * dim
+    parts = [
+        da.from_delayed(dask.delayed(_ray_block, pure=True)(ob, db, m, threads), shape=(n, width), dtype=np.float64)
+        for ob, db, n in zip(o.to_delayed().ravel(), d.to_delayed().ravel(), o.chunks[0])
+    ]
+    out = da.concatenate(parts, axis=0)
+    return (
+        out[:, 0].astype(bool),
+        out[:, 1],
+        out[:, 2].astype(np.int64),
+        out[:, 3:5],
+        out[:, 5 : 5 + dim],
+        out[:, 5 + dim : 5 + 2 * dim],
+        out[:, 5 + 2 * dim].astype(bool),
+    )
+
+
+def _contact_columns(c, dim: int) -> np.ndarray:
+    return np.column_stack([c.hit, c.time, c.face.astype(np.float64), c.param, c.point, c.center, c.normal, c.clearance]).astype(np.float64)
+
+
+def _contacts_out(out, dim: int) -> Tuple:
+    return (
+        out[:, 0].astype(bool),
+        out[:, 1],
+        out[:, 2].astype(np.int64),
+        out[:, 3:5],
+        out[:, 5 : 5 + dim],
+        out[:, 5 + dim : 5 + 2 * dim],
+        out[:, 5 + 2 * dim : 5 + 3 * dim],
+        out[:, 5 + 3 * dim],
+    )
+
+
+def _parabola_block(s: np.ndarray, v: np.ndarray, r: np.ndarray, model: Model, duration: float, gravity, threads: int) -> np.ndarray:
+    dim = model.dim
+    if s.shape[0] == 0:
+        return np.empty((0, 6 + 3 * dim))
+    c = model.first_contacts_parabolas(np.ascontiguousarray(s), np.ascontiguousarray(v), np.ascontiguousarray(r), duration, gravity, threads)
+    return _contact_columns(c, dim)
+
+
+def first_contacts_parabolas(model: Model, starts, velocities, radii, duration: float, gravity=None, threads: int = 1) -> Tuple:
+    """First contacts of N thrown balls (dask ``starts``, ``velocities`` (N,
+    dim), ``radii`` (N,) or a number), as :meth:`bezclip.Model.first_contacts_parabolas`:
+    lazy (hit, time, face, param, point, center, normal, clearance)."""
+    import dask
+    import dask.array as da
+
+    dim = model.dim
+    s, v = _paired(starts, velocities, dim, ("starts", "velocities"))
+    _, r = _balls(model, s, radii)
+    m = _delayed_model(model)
+    width = 6 + 3 * dim
+    parts = [
+        da.from_delayed(dask.delayed(_parabola_block, pure=True)(sb, vb, rb, m, duration, gravity, threads), shape=(n, width), dtype=np.float64)
+        for sb, vb, rb, n in zip(s.to_delayed().ravel(), v.to_delayed().ravel(), r.to_delayed().ravel(), s.chunks[0])
+    ]
+    return _contacts_out(da.concatenate(parts, axis=0), dim)
+
+
+def _paths_block(p: np.ndarray, r: np.ndarray, model: Model, threads: int) -> np.ndarray:
+    if p.shape[0] == 0:
+        return np.empty((0, 6 + 3 * model.dim))
+    return _contact_columns(model.first_contacts(np.ascontiguousarray(p), np.ascontiguousarray(r), None, threads), model.dim)
+
+
+def first_contacts(model: Model, paths, radii, threads: int = 1) -> Tuple:
+    """First contacts of N balls on Bézier paths (dask ``paths`` (N, K,
+    dim), ``radii`` (N,) or a number), as :meth:`bezclip.Model.first_contacts`
+    (polynomial paths): lazy (hit, time, face, param, point, center, normal,
+    clearance)."""
+    import dask
+    import dask.array as da
+
+    dim = model.dim
+    if not isinstance(paths, da.Array):
+        raise ValueError(f"paths: must be a dask array (got {type(paths).__name__})")
+    if paths.ndim != 3 or paths.shape[2] != dim:
+        raise ValueError(f"paths: expected shape (N, K, {dim}), got {paths.shape}")
+    if paths.dtype != np.float64:
+        raise ValueError(f"paths: dtype {paths.dtype}, expected float64 (use paths.astype(numpy.float64))")
+    p = paths.rechunk({1: paths.shape[1], 2: dim})
+    if np.isscalar(radii):
+        r = da.full((p.shape[0],), float(radii), chunks=(p.chunks[0],))  # type: ignore[arg-type]
+    else:
+        if not isinstance(radii, da.Array) or radii.ndim != 1 or radii.shape[0] != p.shape[0]:
+            raise ValueError(f"radii: expected a dask array of shape ({p.shape[0]},) or a number")
+        r = radii.astype(np.float64).rechunk((p.chunks[0],))
+    m = _delayed_model(model)
+    width = 6 + 3 * dim
+    parts = [
+        da.from_delayed(dask.delayed(_paths_block, pure=True)(pb, rb, m, threads), shape=(n, width), dtype=np.float64)
+        for pb, rb, n in zip(p.to_delayed().ravel(), r.to_delayed().ravel(), p.chunks[0])
+    ]
+    return _contacts_out(da.concatenate(parts, axis=0), dim)

@@ -82,3 +82,43 @@ def test_dask_bad_input(model):
         bzd.closest_points(model, da.zeros((4, 2)))
     with pytest.raises(ValueError, match="points: must be a dask array"):
         bzd.closest_points(model, np.zeros((4, 3)))
+
+
+def test_dask_rays_identical_to_one_machine(client, model):
+    rng = np.random.default_rng(21)
+    o = rng.uniform(-4, 4, (300, 3)) + np.array([0.0, 0.0, 8.0])
+    d = np.array([0.0, 0.0, 1.5]) - o + rng.uniform(-1, 1, (300, 3))
+    d[::5] *= -1  # away from the teapot: misses
+    lazy = bzd.raycasts(model, da.from_array(o, chunks=(64, 3)), da.from_array(d, chunks=(100, 3)))
+    got = client.compute(list(lazy), sync=True)
+    want = model.raycasts(o, d)
+    assert want.hit.any() and not want.hit.all()
+    for g, w in zip(got, want[:-1]):
+        assert g.dtype == w.dtype and np.array_equal(g, w, equal_nan=True)
+
+
+def test_dask_first_contacts_identical_to_one_machine(client, model):
+    rng = np.random.default_rng(22)
+    s = rng.uniform(-3, 3, (120, 3)) + np.array([0.0, 0.0, 5.0])
+    v = rng.uniform(-1, 1, (120, 3))
+    radii = rng.uniform(0.05, 0.3, 120)
+    lazy = bzd.first_contacts_parabolas(model, da.from_array(s, chunks=(32, 3)), da.from_array(v, chunks=(32, 3)), da.from_array(radii, chunks=50), 1.5)
+    got = client.compute(list(lazy), sync=True)
+    want = model.first_contacts_parabolas(s, v, radii, 1.5)
+    assert want.hit.any() and not want.hit.all()
+    for g, w in zip(got, want):
+        assert g.dtype == w.dtype and np.array_equal(g, w, equal_nan=True)
+    paths = np.stack([s, s + 4 * v - np.array([0.0, 0.0, 6.0])], axis=1)
+    lazy = bzd.first_contacts(model, da.from_array(paths, chunks=(40, 2, 3)), 0.2)
+    got = client.compute(list(lazy), sync=True)
+    want = model.first_contacts(paths, 0.2)
+    for g, w in zip(got, want):
+        assert g.dtype == w.dtype and np.array_equal(g, w, equal_nan=True)
+
+
+def test_dask_ray_and_path_bad_input(model):
+    o = da.zeros((10, 3), chunks=5)
+    with pytest.raises(ValueError, match=r"directions: expected shape \(10, 3\) to match origins"):
+        bzd.raycasts(model, o, da.ones((9, 3), chunks=5))
+    with pytest.raises(ValueError, match=r"paths: expected shape \(N, K, 3\)"):
+        bzd.first_contacts(model, o, 0.1)
