@@ -50,8 +50,9 @@ use crate::surface::Surface;
 /// metaballs.
 #[derive(Clone, Debug, PartialEq)]
 enum Faces {
-    /// Surfaces merged into one; `face_of[k]` is the face of patch k.
-    Surfaces { merged: Surface, face_of: Vec<usize> },
+    /// Surfaces merged into one; `face_of[k]` is the face of patch k,
+    /// `boxes[k]` its control box (kept for `Model::face_at`).
+    Surfaces { merged: Surface, face_of: Vec<usize>, boxes: Vec<(Vec3, Vec3)> },
     /// Curves, one per face.
     Curves(Vec<Curve>),
     /// Triangle meshes, one per face.
@@ -177,7 +178,8 @@ impl Model {
                 }
             }
             let merged = Surface::new(patches);
-            Ok(Model { faces: Faces::Surfaces { merged, face_of }, count, dim: 3 })
+            let boxes = merged.patches.iter().map(|p| p.bezier.control_box()).collect();
+            Ok(Model { faces: Faces::Surfaces { merged, face_of, boxes }, count, dim: 3 })
         } else if matches!(first, Shape::TriangleMesh(_)) {
             let meshes = faces.into_iter().filter_map(|f| if let Shape::TriangleMesh(m) = f { Some(m) } else { None }).collect();
             Ok(Model { faces: Faces::Meshes(meshes), count, dim: 3 })
@@ -242,12 +244,16 @@ impl Model {
     }
 
     /// The face of the merged patch whose evaluation at the surface
-    /// parameters `param` lies nearest `point`.
-    fn face_at(merged: &Surface, face_of: &[usize], param: [f64; 2], point: &Vec3, tol: f64) -> usize {
+    /// parameters `param` lies nearest `point` (`boxes`: the patches'
+    /// control boxes). A model of one face needs no search.
+    fn face_at(merged: &Surface, face_of: &[usize], boxes: &[(Vec3, Vec3)], param: [f64; 2], point: &Vec3, tol: f64) -> usize {
+        if face_of.first() == face_of.last() {
+            return face_of[0];
+        }
         let mut best = (f64::INFINITY, 0usize);
         for (k, p) in merged.patches.iter().enumerate() {
-            let (lo, hi) = p.bezier.control_box();
-            if math::box_distance(&lo, &hi, point) > 4.0 * tol + best.0 {
+            let (lo, hi) = &boxes[k];
+            if math::box_distance(lo, hi, point) > 4.0 * tol + best.0 {
                 continue;
             }
             let local = |x: f64, r: [f64; 2]| if r[1] > r[0] { ((x - r[0]) / (r[1] - r[0])).clamp(0.0, 1.0) } else { 0.0 };
@@ -267,11 +273,11 @@ impl Model {
     pub fn closest_point(&self, q: &Vec3, opts: &QueryOptions) -> Result<ModelClosest, QueryError> {
         let mut stats = QueryStats::default();
         match &self.faces {
-            Faces::Surfaces { merged, face_of } => {
+            Faces::Surfaces { merged, face_of, boxes } => {
                 let r = distance_surface_point::distance_surface_point(merged, q, opts, &mut stats)?;
                 let (a, _) = r.closest.expect("the point kernel reports the closest pair");
                 let param = [a.param[0], a.param[1]];
-                let face = Self::face_at(merged, face_of, param, &a.point, opts.tolerance);
+                let face = Self::face_at(merged, face_of, boxes, param, &a.point, opts.tolerance);
                 Ok(ModelClosest { distance: r.distance, face, param, point: a.point })
             }
             Faces::Curves(curves) => {
@@ -309,10 +315,10 @@ impl Model {
     pub fn sphere_gap(&self, sphere: &Sphere, opts: &QueryOptions) -> Result<ModelSphereGap, QueryError> {
         let mut stats = QueryStats::default();
         match &self.faces {
-            Faces::Surfaces { merged, face_of } => {
+            Faces::Surfaces { merged, face_of, boxes } => {
                 let r = distance_surface_sphere::distance_surface_sphere(merged, sphere, opts, &mut stats)?;
                 let (a, _) = r.closest.expect("the sphere kernel reports the closest pair");
-                let face = Self::face_at(merged, face_of, [a.param[0], a.param[1]], &a.point, opts.tolerance);
+                let face = Self::face_at(merged, face_of, boxes, [a.param[0], a.param[1]], &a.point, opts.tolerance);
                 let signed_distance = r.signed_distance.expect("the sphere kernel reports the signed distance");
                 Ok(ModelSphereGap { distance: r.distance, signed_distance, face, point: a.point })
             }
@@ -348,7 +354,7 @@ impl Model {
     fn model_hit(&self, h: &RayHit, face: usize, tol: f64) -> ModelRayHit {
         let param = place_param(&h.at);
         let face = match &self.faces {
-            Faces::Surfaces { merged, face_of } => Self::face_at(merged, face_of, param, &h.at.point, tol),
+            Faces::Surfaces { merged, face_of, boxes } => Self::face_at(merged, face_of, boxes, param, &h.at.point, tol),
             _ => face,
         };
         ModelRayHit { distance: h.distance, face, param, point: h.at.point, normal: h.normal, tangent: h.at.tangent == Some(true) }
@@ -364,7 +370,7 @@ impl Model {
         let Some(p) = place else { return ModelContact { hit, clearance, ..ModelContact::default() } };
         let param = place_param(&p.at);
         let face = match &self.faces {
-            Faces::Surfaces { merged, face_of } => Self::face_at(merged, face_of, param, &p.at.point, tol),
+            Faces::Surfaces { merged, face_of, boxes } => Self::face_at(merged, face_of, boxes, param, &p.at.point, tol),
             _ => face,
         };
         ModelContact { hit, time: p.time, face, param, point: p.at.point, center: p.center, normal: normal_of(p), clearance }
