@@ -18,8 +18,12 @@ The minimum over a compact trimmed region is either an interior stationary
 point or on the boundary, so the least of these is the face's closest
 point; an answer outside the trim loops is never reported. Faces whose
 surface is not a B-spline or Bézier surface (planes, cylinders, ...) are
-skipped and listed. Locations (placements) of faces are not applied: faces
-are read as they sit in their surfaces' coordinates.
+skipped and listed. Locations (placements) are applied: a face placed by a
+``TopLoc_Location`` (an assembly's placement, a moved copy) is read where it
+sits in the part, its surface through ``BRepAdaptor_Surface`` (which moves
+the B-spline by the face's transformation) and its edges through
+``BRep_Tool.Curve`` (which does the same for the edge curves); the trim test
+runs in the face's (u, v), which a placement leaves alone.
 """
 
 from __future__ import annotations
@@ -32,7 +36,7 @@ import numpy as np
 from ._queries import distance, extrema
 from ._shapes import NurbsCurve, NurbsSurface, Point
 
-__all__ = ["TrimmedFace", "FaceClosest", "read_step", "bspline_surface_to_shape", "bspline_curve_to_shape"]
+__all__ = ["TrimmedFace", "FaceClosest", "read_step", "faces_of_shape", "bspline_surface_to_shape", "bspline_curve_to_shape"]
 
 
 def _expand(knots, mults) -> List[float]:
@@ -127,23 +131,30 @@ class TrimmedFace:
 
 def read_step(path: str) -> Tuple[List[TrimmedFace], List[str]]:
     """The B-spline and Bézier faces of a STEP file, with their edges, and
-    a note for each face skipped (another surface type)."""
-    from OCP.BRep import BRep_Tool
-    from OCP.BRepAdaptor import BRepAdaptor_Surface
-    from OCP.GeomAbs import GeomAbs_SurfaceType
-    from OCP.GeomConvert import GeomConvert
-    from OCP.Geom import Geom_TrimmedCurve
+    a note for each face skipped (another surface type), placements applied."""
     from OCP.IFSelect import IFSelect_ReturnStatus
     from OCP.STEPControl import STEPControl_Reader
-    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
-    from OCP.TopExp import TopExp_Explorer
-    from OCP.TopoDS import TopoDS
 
     reader = STEPControl_Reader()
     if reader.ReadFile(str(path)) != IFSelect_ReturnStatus.IFSelect_RetDone:
         raise ValueError(f"{path}: OpenCASCADE could not read the STEP file")
     reader.TransferRoots()
-    shape = reader.OneShape()
+    return faces_of_shape(reader.OneShape())
+
+
+def faces_of_shape(shape) -> Tuple[List[TrimmedFace], List[str]]:
+    """The B-spline and Bézier faces of an OpenCASCADE shape (a
+    ``TopoDS_Shape``: a part, an assembly's compound, one face), where they
+    sit (locations applied), and a note for each face skipped."""
+    from OCP.BRep import BRep_Tool
+    from OCP.BRepAdaptor import BRepAdaptor_Surface
+    from OCP.GeomAbs import GeomAbs_SurfaceType
+    from OCP.GeomConvert import GeomConvert
+    from OCP.Geom import Geom_TrimmedCurve
+    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopoDS import TopoDS
+
     faces: List[TrimmedFace] = []
     skipped: List[str] = []
     ex = TopExp_Explorer(shape, TopAbs_FACE)

@@ -80,3 +80,53 @@ def test_closest_point_respects_the_trim(written, uv_out):
         # The untrimmed answer lies outside the face: never reported; the face's answer is on an edge.
         assert not f.contains(*untrimmed.closest[0].param)
         assert r.edge is not None and r.distance > untrimmed.distance + 1e-6
+
+
+def _placement():
+    """A turn of 30 degrees about the axis (1, 1, 1) through (0.5, -1, 2), then a shift."""
+    from OCP.gp import gp_Ax1, gp_Dir, gp_Trsf, gp_Vec
+
+    t = gp_Trsf()
+    t.SetRotation(gp_Ax1(gp_Pnt(0.5, -1.0, 2.0), gp_Dir(1.0, 1.0, 1.0)), math.radians(30.0))
+    shift = gp_Trsf()
+    shift.SetTranslation(gp_Vec(3.0, -2.0, 0.5))
+    return shift.Multiplied(t)
+
+
+def _moved(p, trsf):
+    q = gp_Pnt(p.X(), p.Y(), p.Z())
+    q.Transform(trsf)
+    return [q.X(), q.Y(), q.Z()]
+
+
+@pytest.mark.parametrize("through_step", [False, True])
+def test_placed_faces_are_read_where_they_sit(written, tmp_path, through_step):
+    from OCP.TopLoc import TopLoc_Location
+
+    _, surf, face = written
+    trsf = _placement()
+    placed = face.Moved(TopLoc_Location(trsf))
+    if through_step:
+        path = tmp_path / "placed.step"
+        w = STEPControl_Writer()
+        w.Transfer(placed, STEPControl_AsIs)
+        w.Write(str(path))
+        faces, skipped = step.read_step(str(path))
+    else:
+        faces, skipped = step.faces_of_shape(placed)
+    assert len(faces) == 1 and skipped == []
+    f = faces[0]
+    # The untransformed surface's points, moved by the placement (by gp_Trsf, not by bezclip), lie on the read surface ...
+    for u, v in [(0.0, 0.0), (0.3, 0.6), (0.9, 0.2), (1.0, 1.0)]:
+        q = _moved(surf.Value(u, v), trsf)
+        assert bezclip.distance(f.surface, bezclip.Point(q), tolerance=1e-10).distance < 1e-8
+    # ... and the edges too: the trim corner (u0, v0) is on two of them.
+    corner = _moved(surf.Value(TRIM[0], TRIM[2]), trsf)
+    near = sorted(bezclip.distance(c, bezclip.Point(corner), tolerance=1e-10).distance for c in f.edges)
+    assert near[0] < 1e-8 and near[1] < 1e-8
+    # Closest points on the placed trimmed face agree with OpenCASCADE's distance to it.
+    for uv in [(0.95, 0.5), (0.45, 0.5)]:
+        p = surf.Value(*uv)
+        q = _moved(gp_Pnt(p.X(), p.Y(), p.Z() + 0.3), trsf)
+        r = f.closest_point(q, tolerance=1e-10)
+        assert abs(r.distance - occ_distance(placed, q)) < 1e-7
