@@ -132,6 +132,16 @@ def main():
     print(f"| parabolas (1.5 s flights), 2 threads | {m} | {int(c1.hit.sum())} | {t2:,.0f} |")
     print(f"| segments (6 down), 1 thread | {m} | {int(g1.hit.sum())} | {u1:,.0f} |")
     print(f"| segments (6 down), 2 threads | {m} | {int(g1.hit.sum())} | {u2:,.0f} |")
+    # Hits and misses apart (parabolas, 1 thread): a miss reports its clearance.
+    print()
+    print("| parabolas, 1 thread | balls | ms a ball |")
+    print("|---|---:|---:|")
+    far = starts + np.array([20.0, 0.0, 0.0])
+    for name, s_, v_ in (("hits", starts[c1.hit], vel[c1.hit]), ("misses", starts[~c1.hit], vel[~c1.hit]), ("misses 20 away", far, vel)):
+        if len(s_) == 0:
+            continue
+        _, rt = best_rate(lambda: model.first_contacts_parabolas(s_, v_, 0.1, duration=1.5, threads=1), len(s_), a.contact_repeat)
+        print(f"| {name} | {len(s_)} | {1e3 / rt:.1f} |")
     print(f"\nload average after: {os.getloadavg()[0]:.2f}")
 
 
