@@ -349,3 +349,37 @@ def test_the_gil_is_released_during_ray_and_contact_batches():
     _gil_probe(lambda: teapot.raycasts(o, d, threads=1))
     starts = rng.uniform(-3, 3, (300, 3)) + np.array([0.0, 0.0, 6.0])
     _gil_probe(lambda: teapot.first_contacts_parabolas(starts, np.zeros((300, 3)), 0.2, duration=1.5, threads=1))
+
+
+# ---------------------------------------------------------------- curves in the plane
+
+
+def test_rays_and_contacts_against_a_circular_arc_in_the_plane():
+    # The quarter unit circle (rational quadratic) and the segment x = 3, y in [0, 2].
+    arc = BezierCurve([[1, 0], [1, 1], [0, 1]], weights=[1, S, 1])
+    wall = BezierCurve([[3.0, 0.0], [3.0, 2.0]])
+    m = bezclip.Model([arc, wall], tolerance=1e-12)
+    ang = np.linspace(0.1, np.pi / 2 - 0.1, 15)
+    unit = np.stack([np.cos(ang), np.sin(ang)], 1)
+    # From the origin outward: the arc at distance 1 (face 0), then the wall for rays that reach it.
+    r = m.raycasts(np.zeros((15, 2)), unit * 2.0, all_hits=True)
+    assert r.hit.all() and (r.face == 0).all()
+    assert np.allclose(r.distance, 1.0, atol=1e-11, rtol=0) and np.allclose(r.point, unit, atol=1e-11)
+    reach = np.abs(3.0 * np.tan(ang)) <= 2.0
+    assert (np.diff(r.all.offsets) == 1 + reach).all()
+    walls = r.all.face == 1
+    assert np.allclose(r.all.distance[walls], 3.0 / np.cos(ang[reach]), atol=1e-10, rtol=0)
+    # The unit normal is the circle's radial direction, up to the arc's orientation.
+    assert np.allclose(np.abs(np.einsum("ij,ij->i", r.normal, unit)), 1.0, atol=1e-9)
+    for i in range(0, 15, 4):
+        one = bezclip.raycast(Ray([0.0, 0.0], unit[i] * 2.0), arc, tolerance=1e-12)
+        assert one.distance == r.distance[i] and np.array_equal(one.at.param, r.param[i, :1])
+    # A disk of radius 0.25 moving right along y = 0.5 from x = 1.5: it touches the wall when x = 2.75
+    # (the arc is behind it); moving left from x = 2.5 it touches the arc when |c| = 1.25.
+    c = m.first_contacts_segments(np.array([[1.5, 0.5], [2.5, 0.5]]), np.array([[4.5, 0.5], [-0.5, 0.5]]), 0.25)
+    assert c.hit.all() and c.face.tolist() == [1, 0]
+    x = np.sqrt(1.25**2 - 0.25)
+    assert np.allclose(c.time, [(2.75 - 1.5) / 3.0, (2.5 - x) / 3.0], atol=1e-11, rtol=0)
+    assert np.allclose(c.point[1], np.array([x, 0.5]) / 1.25, atol=1e-10)
+    one = bezclip.first_contact(SweptSphere(0.25, BezierCurve([[1.5, 0.5], [4.5, 0.5]])), wall, tolerance=1e-12)
+    assert one.time == c.time[0] and np.array_equal(one.center, c.center[0])
