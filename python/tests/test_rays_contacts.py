@@ -347,8 +347,9 @@ def test_the_gil_is_released_during_ray_and_contact_batches():
     o = rng.uniform(-4, 4, (20000, 3)) + np.array([0.0, 0.0, 8.0])
     d = np.array([0.0, 0.0, 1.5]) - o
     _gil_probe(lambda: teapot.raycasts(o, d, threads=1))
-    starts = rng.uniform(-3, 3, (300, 3)) + np.array([0.0, 0.0, 6.0])
-    _gil_probe(lambda: teapot.first_contacts_parabolas(starts, np.zeros((300, 3)), 0.2, duration=1.5, threads=1))
+    # Dropped onto the lid and the body (hits, a few ms each).
+    starts = np.column_stack([rng.uniform(-1.0, 1.0, (60, 2)), np.full(60, 6.0)])
+    _gil_probe(lambda: teapot.first_contacts_parabolas(starts, np.zeros((60, 3)), 0.2, duration=1.5, threads=1))
 
 
 # ---------------------------------------------------------------- curves in the plane
