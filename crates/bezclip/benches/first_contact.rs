@@ -3,31 +3,13 @@
 //! and against a plane and a 32-triangle-pair mesh for comparison.
 #![allow(missing_docs)]
 
-use bezclip::motion::parabola;
 use bezclip::query::dispatch::{run, Op};
 use bezclip::query::{QueryOptions, QueryStats};
-use bezclip::shape::{Plane, Shape, SweptSphere};
-use bezclip::surface::{RationalBezierSurface, Surface};
+use bezclip::shape::{Plane, Shape};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 
-/// A bicubic bump over [-1, 1]²: the middle control points raised.
-fn bicubic() -> Shape {
-    let pts: Vec<Vec<[f64; 3]>> = (0..4)
-        .map(|i| {
-            (0..4)
-                .map(|j| {
-                    let z = if (1..3).contains(&i) && (1..3).contains(&j) { 0.6 } else { 0.1 * (i + j) as f64 / 6.0 };
-                    [-1.0 + 2.0 * i as f64 / 3.0, -1.0 + 2.0 * j as f64 / 3.0, z]
-                })
-                .collect()
-        })
-        .collect();
-    Shape::Surface(Surface::from_bezier(RationalBezierSurface::new(&pts, None)))
-}
-
-fn ball(start: [f64; 3], velocity: [f64; 3]) -> Shape {
-    Shape::SweptSphere(SweptSphere { radius: 0.1, path: parabola(&start, &velocity, &[0.0, 0.0, -9.81], 0.0, 1.0, 3) })
-}
+mod support;
+use support::bump::{bicubic, thrown_ball as ball};
 
 fn bench(c: &mut Criterion) {
     let opts = QueryOptions::with_tolerance(1e-9);

@@ -7,39 +7,20 @@
 //! each, for instruction counts; `once K` runs case K alone).
 #![allow(missing_docs)]
 use bezclip::curve::{Curve, RationalBezierCurve};
-use bezclip::motion::parabola;
 use bezclip::query::dispatch::{run, Answer, Op};
 use bezclip::query::{QueryOptions, QueryStats};
-use bezclip::shape::{Shape, SweptSphere};
-use bezclip::surface::{RationalBezierSurface, Surface};
 
-/// The bench's bicubic bump over [-1, 1]².
-fn bump() -> Shape {
-    let pts: Vec<Vec<[f64; 3]>> = (0..4)
-        .map(|i| {
-            (0..4)
-                .map(|j| {
-                    let z = if (1..3).contains(&i) && (1..3).contains(&j) { 0.6 } else { 0.1 * (i + j) as f64 / 6.0 };
-                    [-1.0 + 2.0 * i as f64 / 3.0, -1.0 + 2.0 * j as f64 / 3.0, z]
-                })
-                .collect()
-        })
-        .collect();
-    Shape::Surface(Surface::from_bezier(RationalBezierSurface::new(&pts, None)))
-}
-
-fn ball(path: Curve) -> Shape {
-    Shape::SweptSphere(SweptSphere { radius: 0.1, path })
-}
+#[path = "../benches/support/bump.rs"]
+mod bump;
+use bump::{ball_on as ball, bicubic, thrown_ball};
 
 fn main() {
     let once = std::env::args().nth(1).is_some_and(|a| a == "once");
     let only: Option<usize> = std::env::args().nth(2).and_then(|a| a.parse().ok());
-    let g = [0.0, 0.0, -9.81];
     let segment = |a: [f64; 3], b: [f64; 3]| ball(Curve::from_bezier(RationalBezierCurve::new(&[a, b], None, 3)));
     let cases = [
-        ("parabola, hit (bench)", ball(parabola(&[-1.2, -0.4, 1.5], &[2.0, 0.8, 1.0], &g, 0.0, 1.0, 3))),
-        ("parabola, miss (bench)", ball(parabola(&[-1.2, -0.4, 1.5], &[6.0, 0.8, 4.0], &g, 0.0, 1.0, 3))),
+        ("parabola, hit (bench)", thrown_ball([-1.2, -0.4, 1.5], [2.0, 0.8, 1.0])),
+        ("parabola, miss (bench)", thrown_ball([-1.2, -0.4, 1.5], [6.0, 0.8, 4.0])),
         ("segment, head-on", segment([0.0, 0.0, 1.5], [0.0, 0.0, -0.5])),
         ("segment, steep", segment([-1.2, 0.1, 1.2], [0.4, 0.0, 0.0])),
         ("segment, shallow", segment([-1.5, -0.2, 0.9], [1.0, 0.3, 0.2])),
@@ -47,7 +28,7 @@ fn main() {
         ("segment, grazing lower", segment([-1.5, 0.3, 0.43], [1.5, -0.1, 0.43])),
         ("segment, clears the top", segment([-1.5, 0.0, 0.5], [1.5, 0.0, 0.5])),
     ];
-    let target = bump();
+    let target = bicubic();
     let opts = QueryOptions::with_tolerance(1e-9);
     println!("| case | answer | subdivisions | median µs |");
     println!("|---|---|---:|---:|");

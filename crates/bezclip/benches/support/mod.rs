@@ -1,0 +1,2 @@
+//! Workloads shared by the benches.
+pub mod bump;
