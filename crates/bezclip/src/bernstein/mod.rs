@@ -111,30 +111,17 @@ impl Bernstein {
         eval_coeffs(&self.coeffs, t)
     }
 
-    /// (p(t), p'(t)) from one de Casteljau pass.
+    /// (p(t), p'(t)) ([`eval_coeffs_with_derivative`]).
     pub fn eval_with_derivative(&self, t: f64) -> (f64, f64) {
-        let n = self.degree();
-        if n == 0 {
-            return (self.coeffs[0], 0.0);
-        }
-        let mut b: Coeffs = self.coeffs.clone();
-        let s = 1.0 - t;
-        for r in 1..n {
-            for k in 0..=n - r {
-                b[k] = s * b[k] + t * b[k + 1];
-            }
-        }
-        let d = n as f64 * (b[1] - b[0]);
-        (s * b[0] + t * b[1], d)
+        eval_coeffs_with_derivative(&self.coeffs, t)
     }
 
     /// The two halves at t: left is p on \[0, t\], right is p on \[t, 1\], each
-    /// reparametrized to \[0, 1\].
+    /// reparametrized to \[0, 1\] (one de Casteljau pass, [`split_in_place`]).
     pub fn split_at(&self, t: f64) -> (Bernstein, Bernstein) {
-        let mut left = self.coeffs.clone();
         let mut right = self.coeffs.clone();
-        restrict_in_place(&mut left, 0.0, t);
-        restrict_in_place(&mut right, t, 1.0);
+        let mut left = self.coeffs.clone();
+        split_in_place(&mut right, t, &mut left);
         (Bernstein { coeffs: left }, Bernstein { coeffs: right })
     }
 
@@ -319,7 +306,7 @@ pub fn eval_coeffs_with_derivative(c: &[f64], t: f64) -> (f64, f64) {
         return (c[0], 0.0);
     }
     if n >= BINOMIAL_TABLE_SIZE || !(0.0..=1.0).contains(&t) {
-        return Bernstein::new(c).eval_with_derivative(t);
+        return de_casteljau_with_derivative(c, t);
     }
     let (bv, bd) = (&BINOMIAL[n], &BINOMIAL[n - 1]);
     let s = 1.0 - t;
@@ -330,6 +317,20 @@ pub fn eval_coeffs_with_derivative(c: &[f64], t: f64) -> (f64, f64) {
         d = d * s + bd[k] * tk * (c[k + 1] - c[k]);
     }
     (v * s + tk * t * c[n], n as f64 * d)
+}
+
+/// (p(t), p'(t)) from one de Casteljau pass (any degree, any t).
+fn de_casteljau_with_derivative(c: &[f64], t: f64) -> (f64, f64) {
+    let n = c.len() - 1;
+    let mut b: Coeffs = Coeffs::from_slice(c);
+    let s = 1.0 - t;
+    for r in 1..n {
+        for k in 0..=n - r {
+            b[k] = s * b[k] + t * b[k + 1];
+        }
+    }
+    let d = n as f64 * (b[1] - b[0]);
+    (s * b[0] + t * b[1], d)
 }
 
 /// p(t) by the Horner scheme of [`eval_coeffs_with_derivative`] (t in \[0, 1\], n < 64).
@@ -347,18 +348,21 @@ fn horner_value(c: &[f64], t: f64) -> f64 {
 }
 
 /// Splits coefficients on \[0, 1\] at s in one de Casteljau pass: `left`
-/// receives p on \[0, s\] and `c` becomes p on \[s, 1\], both reparametrized
-/// to \[0, 1\].
-pub fn split_in_place(c: &mut [f64], s: f64, left: &mut Coeffs) {
+/// (of the same length) receives p on \[0, s\] and `c` becomes p on
+/// \[s, 1\], both reparametrized to \[0, 1\].
+///
+/// # Panics
+/// If the lengths differ.
+pub fn split_in_place(c: &mut [f64], s: f64, left: &mut [f64]) {
+    assert_eq!(c.len(), left.len(), "split_in_place needs equal lengths");
     let n = c.len() - 1;
-    left.clear();
-    left.push(c[0]);
+    left[0] = c[0];
     let r = 1.0 - s;
     for level in 1..n + 1 {
         for k in 0..n + 1 - level {
             c[k] = r * c[k] + s * c[k + 1];
         }
-        left.push(c[0]);
+        left[level] = c[0];
     }
 }
 

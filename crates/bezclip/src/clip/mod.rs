@@ -54,6 +54,7 @@ pub mod trace;
 use crate::bernstein::{
     coeff_bounds, eval_coeffs, eval_coeffs_with_derivative, restrict_in_place, restrict_pair_in_place, split_in_place, Bernstein, Coeffs,
 };
+use smallvec::{Array, SmallVec};
 
 /// A clip must remove at least this share of a piece, else the piece is split
 /// in two (Sederberg and Nishita use 20 %).
@@ -163,11 +164,13 @@ pub enum SolveError {
     },
 }
 
-struct Piece {
-    /// Coefficients of p on [a, b].
-    c: Coeffs,
-    /// Coefficients of the tolerance envelope on [a, b] (empty: none).
-    e: Coeffs,
+/// A piece of p on \[a, b\]: its coefficients and, with an envelope, the
+/// envelope's after them, in one buffer whose inline size `A` the solver
+/// picks by degree (so that moving a piece moves few bytes).
+struct Piece<A: Array<Item = f64>> {
+    v: SmallVec<A>,
+    /// Number of coefficients of p (degree + 1).
+    n1: usize,
     a: f64,
     b: f64,
 }
@@ -181,26 +184,37 @@ struct PieceTolerance {
     roundoff: f64,
 }
 
-impl Piece {
+impl<A: Array<Item = f64>> Piece<A> {
+    /// Coefficients of p on \[a, b\].
+    fn c(&self) -> &[f64] {
+        &self.v[..self.n1]
+    }
+
+    /// Coefficients of the tolerance envelope on \[a, b\] (empty: none).
+    fn e(&self) -> &[f64] {
+        &self.v[self.n1..]
+    }
+
     fn tolerance(&self, opts: &RootOptions) -> PieceTolerance {
-        let n = self.c.len() as f64;
-        let scale = self.c.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let n = self.n1 as f64;
+        let scale = self.c().iter().fold(0.0f64, |m, x| m.max(x.abs()));
         let roundoff = ROUNDOFF_ULPS * f64::EPSILON * n * scale;
-        let env = self.e.iter().fold(0.0f64, |m, x| m.max(*x));
+        let env = self.e().iter().fold(0.0f64, |m, x| m.max(*x));
         PieceTolerance { max: opts.value_tol + env + roundoff, roundoff }
     }
 
     /// The tolerance at local s (the envelope evaluated there).
     fn tolerance_at(&self, s: f64, opts: &RootOptions, tol: &PieceTolerance) -> f64 {
-        let env = if self.e.is_empty() { 0.0 } else { eval_coeffs(&self.e, s) };
+        let env = if self.e().is_empty() { 0.0 } else { eval_coeffs(self.e(), s) };
         opts.value_tol + env + tol.roundoff
     }
 
     fn restrict(&mut self, l: f64, h: f64) {
-        if self.e.is_empty() {
-            restrict_in_place(&mut self.c, l, h);
+        let (c, e) = self.v.split_at_mut(self.n1);
+        if e.is_empty() {
+            restrict_in_place(c, l, h);
         } else {
-            restrict_pair_in_place(&mut self.c, &mut self.e, l, h);
+            restrict_pair_in_place(c, e, l, h);
         }
         let width = self.b - self.a;
         let (a, b) = (self.a + l * width, self.a + h * width);
@@ -251,52 +265,81 @@ pub fn find_roots_with_envelope(
     solve(p, Some(envelope), opts, stats)
 }
 
+/// The piece of `p` (and of its envelope) on \[a, b\], from their
+/// coefficients there.
+fn piece_of<A: Array<Item = f64>>(p: &[f64], envelope: Option<&[f64]>, a: f64, b: f64) -> Piece<A> {
+    let mut v: SmallVec<A> = SmallVec::from_slice(p);
+    if let Some(e) = envelope {
+        v.extend_from_slice(e);
+    }
+    Piece { v, n1: p.len(), a, b }
+}
+
+/// [`solve_with`] with the inline size of a piece picked by the number of
+/// coefficients it carries.
 fn solve(p: &Bernstein, envelope: Option<&Bernstein>, opts: &RootOptions, stats: &mut SolveStats) -> Result<Roots, SolveError> {
+    let carried = p.coeffs().len() * if envelope.is_some() { 2 } else { 1 };
+    match carried {
+        0..=8 => solve_with::<[f64; 8]>(p, envelope, opts, stats),
+        9..=16 => solve_with::<[f64; 16]>(p, envelope, opts, stats),
+        _ => solve_with::<[f64; 32]>(p, envelope, opts, stats),
+    }
+}
+
+fn solve_with<A: Array<Item = f64>>(
+    p: &Bernstein,
+    envelope: Option<&Bernstein>,
+    opts: &RootOptions,
+    stats: &mut SolveStats,
+) -> Result<Roots, SolveError> {
     let mut out = Roots::default();
-    let top = Piece {
-        c: Coeffs::from_slice(p.coeffs()),
-        e: envelope.map(|e| Coeffs::from_slice(e.coeffs())).unwrap_or_default(),
-        a: 0.0,
-        b: 1.0,
-    };
+    let top: Piece<A> = piece_of(p.coeffs(), envelope.map(|e| e.coeffs()), 0.0, 1.0);
     if within_tolerance(&top, opts) {
         out.zero_intervals.push([0.0, 1.0]);
         return Ok(out);
     }
-    let mut work: smallvec::SmallVec<[Piece; 8]> = smallvec::SmallVec::new();
-    // The piece to examine next: the left half of a split or a clipped piece
-    // goes on at once, without a trip through the stack.
-    let mut next = Some(top);
+    // The pieces still to examine. The one on top is examined where it lies:
+    // a clip restricts it in place, a split leaves its right half there and
+    // pushes the left one, so a piece moves only when a split pushes it.
+    let mut work: SmallVec<[Piece<A>; 8]> = SmallVec::new();
+    work.push(top);
     let mut examined = 0usize;
-    while let Some(mut piece) = next.take().or_else(|| work.pop()) {
+    while let Some(piece) = work.last_mut() {
         examined += 1;
         if examined > MAX_PIECES {
             return Err(SolveError::TooManyPieces { pieces: MAX_PIECES });
         }
         let tol = piece.tolerance(opts);
         let vt = tol.max;
-        let (lo, hi) = coeff_bounds(&piece.c);
+        let (lo, hi) = coeff_bounds(piece.c());
         if lo > vt || hi < -vt {
+            drop_top(&mut work);
             continue;
         }
-        if one_crossing(&piece, opts, &tol) {
-            monotone_piece(&piece, None, opts, &tol, stats, &mut out)?;
+        if one_crossing(piece, opts, &tol) {
+            monotone_piece(piece, None, opts, &tol, stats, &mut out)?;
+            drop_top(&mut work);
             continue;
         }
-        match shape_of(&piece.c, tol.roundoff) {
+        match shape_of(piece.c(), tol.roundoff) {
             Shape::Monotone => {
-                monotone_piece(&piece, None, opts, &tol, stats, &mut out)?;
+                monotone_piece(piece, None, opts, &tol, stats, &mut out)?;
+                drop_top(&mut work);
                 continue;
             }
             Shape::Convex(sign) => {
-                convex_piece(piece, sign, opts, &tol, stats, &mut out, &mut work)?;
+                match convex_piece(piece, sign, opts, &tol, stats, &mut out)? {
+                    Some(s) => split_top(&mut work, s),
+                    None => drop_top(&mut work),
+                }
                 continue;
             }
             Shape::General => {}
         }
         let width = piece.b - piece.a;
         if width <= opts.param_tol {
-            tiny_piece(&piece, opts, &tol, &mut out);
+            tiny_piece(piece, opts, &tol, &mut out);
+            drop_top(&mut work);
             continue;
         }
         if examined == 1 {
@@ -304,26 +347,28 @@ fn solve(p: &Bernstein, envelope: Option<&Bernstein>, opts: &RootOptions, stats:
             // usually spread out, and a clip here removed under 20 % in two
             // thirds of the W1 queries; split at once.
             stats.subdivisions += 1;
-            let (left, right) = split_piece(piece, 0.5);
-            work.push(right);
-            next = Some(left);
+            split_top(&mut work, 0.5);
             continue;
         }
         stats.clips += 1;
-        let Some((l, h)) = hull::clip_to_band(&piece.c, vt) else { continue };
+        let Some((l, h)) = hull::clip_to_band(piece.c(), vt) else {
+            drop_top(&mut work);
+            continue;
+        };
         if l > 0.0 || h < 1.0 {
             piece.restrict(l, h);
         }
         if h - l <= 1.0 - MIN_CLIP_REDUCTION {
-            next = Some(piece);
-        } else if piece.b - piece.a <= opts.param_tol {
+            // Clipped enough: examine it again where it lies.
+            continue;
+        }
+        if piece.b - piece.a <= opts.param_tol {
             let tol = piece.tolerance(opts);
-            tiny_piece(&piece, opts, &tol, &mut out);
+            tiny_piece(piece, opts, &tol, &mut out);
+            drop_top(&mut work);
         } else {
             stats.subdivisions += 1;
-            let (left, right) = split_piece(piece, 0.5);
-            work.push(right);
-            next = Some(left);
+            split_top(&mut work, 0.5);
         }
     }
     finish(&mut out, p, envelope, opts);
@@ -332,9 +377,9 @@ fn solve(p: &Bernstein, envelope: Option<&Bernstein>, opts: &RootOptions, stats:
 
 /// True when every coefficient lies within the tolerance of the same index:
 /// p is zero within tolerance on the whole piece.
-fn within_tolerance(piece: &Piece, opts: &RootOptions) -> bool {
+fn within_tolerance<A: Array<Item = f64>>(piece: &Piece<A>, opts: &RootOptions) -> bool {
     let tol = piece.tolerance(opts);
-    piece.c.iter().enumerate().all(|(k, c)| c.abs() <= opts.value_tol + tol.roundoff + piece.e.get(k).copied().unwrap_or(0.0))
+    piece.c().iter().enumerate().all(|(k, c)| c.abs() <= opts.value_tol + tol.roundoff + piece.e().get(k).copied().unwrap_or(0.0))
 }
 
 /// True when the piece provably holds exactly one zero within tolerance, a
@@ -343,28 +388,31 @@ fn within_tolerance(piece: &Piece, opts: &RootOptions) -> bool {
 /// variation in their coefficients, hence (Descartes' rule of signs for the
 /// Bernstein basis) exactly one zero each; so {|p| <= E} is one interval
 /// and p crosses zero once in it.
-fn one_crossing(piece: &Piece, opts: &RootOptions, tol: &PieceTolerance) -> bool {
-    let n = piece.c.len() - 1;
-    let band = |k: usize| opts.value_tol + tol.roundoff + piece.e.get(k).copied().unwrap_or(0.0);
-    let (c0, cn) = (piece.c[0], piece.c[n]);
+fn one_crossing<A: Array<Item = f64>>(piece: &Piece<A>, opts: &RootOptions, tol: &PieceTolerance) -> bool {
+    let (c, e) = (piece.c(), piece.e());
+    let n = c.len() - 1;
+    let base = opts.value_tol + tol.roundoff;
+    let band = |k: usize| if e.is_empty() { base } else { base + e[k] };
+    let (c0, cn) = (c[0], c[n]);
     if c0 * cn >= 0.0 || c0.abs() <= band(0) || cn.abs() <= band(n) {
         return false;
     }
-    let variations = |shift: f64| {
-        let mut count = 0;
-        let mut last = c0 + shift * band(0);
-        for k in 1..n + 1 {
-            let v = piece.c[k] + shift * band(k);
-            if v != 0.0 {
-                if (v < 0.0) != (last < 0.0) {
-                    count += 1;
-                }
-                last = v;
-            }
+    // Sign variations of p - E and p + E together, in one pass.
+    let (mut down, mut up) = (0, 0);
+    let (mut last_down, mut last_up) = (c0 - band(0), c0 + band(0));
+    for (k, &ck) in c.iter().enumerate().skip(1) {
+        let b = band(k);
+        let (vd, vu) = (ck - b, ck + b);
+        if vd != 0.0 {
+            down += usize::from((vd < 0.0) != (last_down < 0.0));
+            last_down = vd;
         }
-        count
-    };
-    variations(-1.0) == 1 && variations(1.0) == 1
+        if vu != 0.0 {
+            up += usize::from((vu < 0.0) != (last_up < 0.0));
+            last_up = vu;
+        }
+    }
+    down == 1 && up == 1
 }
 
 enum Shape {
@@ -404,30 +452,41 @@ fn shape_of(c: &[f64], slack: f64) -> Shape {
     }
 }
 
-/// The two halves of a piece at local s, in one de Casteljau pass per list.
-fn split_piece(mut piece: Piece, s: f64) -> (Piece, Piece) {
-    let mut left = Piece { c: Coeffs::new(), e: Coeffs::new(), a: piece.a, b: piece.a + s * (piece.b - piece.a) };
-    split_in_place(&mut piece.c, s, &mut left.c);
-    if !piece.e.is_empty() {
-        split_in_place(&mut piece.e, s, &mut left.e);
+/// Drops the piece on top of the stack, in place.
+fn drop_top<A: Array<Item = f64>>(work: &mut SmallVec<[Piece<A>; 8]>) {
+    work.truncate(work.len() - 1);
+}
+
+/// Splits the piece on top of the stack at local s, in one de Casteljau pass
+/// per list: its right half stays where it lies, the left half goes on top
+/// (examined next).
+fn split_top<A: Array<Item = f64>>(work: &mut SmallVec<[Piece<A>; 8]>, s: f64) {
+    let piece = work.last_mut().expect("a piece on top");
+    let n1 = piece.n1;
+    let mut left = Piece { v: SmallVec::from_elem(0.0, piece.v.len()), n1, a: piece.a, b: piece.a + s * (piece.b - piece.a) };
+    let (c, e) = piece.v.split_at_mut(n1);
+    let (lc, le) = left.v.split_at_mut(n1);
+    split_in_place(c, s, lc);
+    if !e.is_empty() {
+        split_in_place(e, s, le);
     }
     piece.a = left.b;
-    (left, piece)
+    work.push(left);
 }
 
 /// The zero of a piece with at most one sign change and one zero in it
 /// (monotone, or convex with ends of opposite signs), polished by Newton from
 /// `start` (default: the chord's zero), or an end touching zero.
-fn monotone_piece(
-    piece: &Piece,
+fn monotone_piece<A: Array<Item = f64>>(
+    piece: &Piece<A>,
     start: Option<f64>,
     opts: &RootOptions,
     tol: &PieceTolerance,
     stats: &mut SolveStats,
     out: &mut Roots,
 ) -> Result<(), SolveError> {
-    let c0 = piece.c[0];
-    let cn = piece.c[piece.c.len() - 1];
+    let c0 = piece.c()[0];
+    let cn = piece.c()[piece.c().len() - 1];
     if c0 == 0.0 && cn == 0.0 {
         // Constant zero on a sub-piece (the top level already caught a zero polynomial).
         out.zero_intervals.push([piece.a, piece.b]);
@@ -437,7 +496,7 @@ fn monotone_piece(
         return Ok(());
     }
     if c0 * cn <= 0.0 {
-        let t = converge_bracketed(&piece.c, start, opts.param_tol / (piece.b - piece.a), stats)
+        let t = converge_bracketed(piece.c(), start, opts.param_tol / (piece.b - piece.a), stats)
             .map_err(|_| SolveError::NoConvergence { lo: piece.a, hi: piece.b })?;
         out.roots.push(Root { t: piece.a + t * (piece.b - piece.a), tangent: false });
         return Ok(());
@@ -450,23 +509,26 @@ fn monotone_piece(
     Ok(())
 }
 
-fn convex_piece(
-    piece: Piece,
+/// A convex (`sign` +1) or concave (-1) piece: its one crossing when its
+/// ends differ in sign, else the critical point of p (the zero of the
+/// monotone p') decides: no zero, one touching, or a split there (returned)
+/// into two monotone pieces.
+fn convex_piece<A: Array<Item = f64>>(
+    piece: &Piece<A>,
     sign: f64,
     opts: &RootOptions,
     tol: &PieceTolerance,
     stats: &mut SolveStats,
     out: &mut Roots,
-    work: &mut smallvec::SmallVec<[Piece; 8]>,
-) -> Result<(), SolveError> {
-    let (c0, cn) = (piece.c[0], piece.c[piece.c.len() - 1]);
+) -> Result<Option<f64>, SolveError> {
+    let (c0, cn) = (piece.c()[0], piece.c()[piece.c().len() - 1]);
     if opts.rising_only && ((sign > 0.0 && cn < 0.0) || (sign < 0.0 && c0 > 0.0)) {
         // A rising zero of a convex piece leaves it increasing to its end (of a
         // concave one, increasing from its start): none here.
-        return Ok(());
+        return Ok(None);
     }
-    let clear_of_zero = |k: usize, v: f64| v.abs() > opts.value_tol + tol.roundoff + piece.e.get(k).copied().unwrap_or(0.0);
-    if c0 * cn < 0.0 && clear_of_zero(0, c0) && clear_of_zero(piece.c.len() - 1, cn) {
+    let clear_of_zero = |k: usize, v: f64| v.abs() > opts.value_tol + tol.roundoff + piece.e().get(k).copied().unwrap_or(0.0);
+    if c0 * cn < 0.0 && clear_of_zero(0, c0) && clear_of_zero(piece.c().len() - 1, cn) {
         // A convex (or concave) piece whose ends differ in sign holds exactly
         // one zero, a simple one (an end within tolerance of zero would be a
         // second, touching one: that case takes the general path below).
@@ -474,21 +536,23 @@ fn convex_piece(
         // the end where p·p'' > 0 (Fourier), so that Newton's iterates stay
         // on that side of the zero and never settle near the other end.
         let start = if (sign > 0.0) == (cn > 0.0) { 1.0 } else { 0.0 };
-        return monotone_piece(&piece, Some(start), opts, tol, stats, out);
+        monotone_piece(piece, Some(start), opts, tol, stats, out)?;
+        return Ok(None);
     }
     // p' is monotone with a sign change (p itself is not monotone).
-    let d: Coeffs = piece.c.windows(2).map(|w| w[1] - w[0]).collect();
+    let d: Coeffs = piece.c().windows(2).map(|w| w[1] - w[0]).collect();
     let width = piece.b - piece.a;
     let s = converge_monotone(&d, opts.param_tol / width, stats).map_err(|_| SolveError::NoConvergence { lo: piece.a, hi: piece.b })?;
     let edge = opts.param_tol / width;
     if s <= edge || s >= 1.0 - edge {
         // The critical point sits on an end: the piece is monotone in effect.
-        return monotone_piece(&piece, None, opts, tol, stats, out);
+        monotone_piece(piece, None, opts, tol, stats, out)?;
+        return Ok(None);
     }
-    let m = sign * eval_coeffs(&piece.c, s);
+    let m = sign * eval_coeffs(piece.c(), s);
     let at = piece.tolerance_at(s, opts, tol);
     if m > at {
-        return Ok(());
+        return Ok(None);
     }
     let t_star = piece.a + s * width;
     if m >= -at {
@@ -496,25 +560,22 @@ fn convex_piece(
         if !opts.rising_only {
             out.roots.push(Root { t: t_star, tangent: true });
         }
-        return Ok(());
+        return Ok(None);
     }
     stats.subdivisions += 1;
-    let (left, right) = split_piece(piece, s);
-    work.push(right);
-    work.push(left);
-    Ok(())
+    Ok(Some(s))
 }
 
-fn tiny_piece(piece: &Piece, opts: &RootOptions, tol: &PieceTolerance, out: &mut Roots) {
-    let c0 = piece.c[0];
-    let cn = piece.c[piece.c.len() - 1];
+fn tiny_piece<A: Array<Item = f64>>(piece: &Piece<A>, opts: &RootOptions, tol: &PieceTolerance, out: &mut Roots) {
+    let c0 = piece.c()[0];
+    let cn = piece.c()[piece.c().len() - 1];
     if opts.rising_only && !(c0 <= 0.0 && cn >= 0.0) {
         return;
     }
     if c0 * cn <= 0.0 {
         let t = if c0 == cn { 0.5 } else { c0 / (c0 - cn) };
         out.roots.push(Root { t: piece.a + t.clamp(0.0, 1.0) * (piece.b - piece.a), tangent: false });
-    } else if eval_coeffs(&piece.c, 0.5).abs() <= piece.tolerance_at(0.5, opts, tol) {
+    } else if eval_coeffs(piece.c(), 0.5).abs() <= piece.tolerance_at(0.5, opts, tol) {
         out.roots.push(Root { t: 0.5 * (piece.a + piece.b), tangent: true });
     }
 }
@@ -676,12 +737,8 @@ fn indistinct(p: &Bernstein, envelope: Option<&Bernstein>, opts: &RootOptions, t
     if p.eval(mid).abs() > opts.value_tol + env_mid + global_roundoff {
         return false;
     }
-    let piece = Piece {
-        c: Coeffs::from_slice(p.restrict(t0, t1).coeffs()),
-        e: envelope.map(|e| Coeffs::from_slice(e.restrict(t0, t1).coeffs())).unwrap_or_default(),
-        a: t0,
-        b: t1,
-    };
+    let env = envelope.map(|e| e.restrict(t0, t1));
+    let piece: Piece<[f64; 16]> = piece_of(p.restrict(t0, t1).coeffs(), env.as_ref().map(|e| e.coeffs()), t0, t1);
     p.eval(mid).abs() <= opts.value_tol + env_mid + piece.tolerance(opts).roundoff && within_tolerance(&piece, opts)
 }
 
