@@ -8,7 +8,7 @@
 //! stored row-major, `c[i * (n + 1) + j]`. The control net (i/m, j/n, c_ij)
 //! bounds the graph, so min/max of the coefficients bound p on the square.
 
-use super::{binomial, Bernstein};
+use super::{binomial, Bernstein, Coeffs};
 
 /// A polynomial in (u, v) on \[0, 1\]² in the tensor-product Bernstein basis.
 #[derive(Clone, Debug, PartialEq)]
@@ -138,27 +138,11 @@ impl Bernstein2 {
 
     /// p · q at degrees (m + m', n + n').
     pub fn mul(&self, other: &Bernstein2) -> Bernstein2 {
-        let (m1, n1, m2, n2) = (self.degree_u, self.degree_v, other.degree_u, other.degree_v);
-        let (m, n) = (m1 + m2, n1 + n2);
+        let (m, n) = (self.degree_u + other.degree_u, self.degree_v + other.degree_v);
         let mut c = vec![0.0; (m + 1) * (n + 1)];
-        for i1 in 0..=m1 {
-            for j1 in 0..=n1 {
-                let a = binomial(m1, i1) * binomial(n1, j1) * self.coeff(i1, j1);
-                if a == 0.0 {
-                    continue;
-                }
-                for i2 in 0..=m2 {
-                    for j2 in 0..=n2 {
-                        c[(i1 + i2) * (n + 1) + j1 + j2] += a * binomial(m2, i2) * binomial(n2, j2) * other.coeff(i2, j2);
-                    }
-                }
-            }
-        }
-        for i in 0..=m {
-            for j in 0..=n {
-                c[i * (n + 1) + j] /= binomial(m, i) * binomial(n, j);
-            }
-        }
+        let mut scratch = Vec::new();
+        accumulate_product(&mut c, self, other, &mut scratch);
+        normalize_product(&mut c, m, n);
         Bernstein2::new(m, n, c)
     }
 
@@ -175,6 +159,9 @@ impl Bernstein2 {
     pub fn add_scaled(&self, other: &Bernstein2, s: f64) -> Bernstein2 {
         let m = self.degree_u.max(other.degree_u);
         let n = self.degree_v.max(other.degree_v);
+        if (self.degree_u, self.degree_v) == (other.degree_u, other.degree_v) {
+            return Bernstein2::combine(1.0, self, s, other);
+        }
         let a = self.elevate(m - self.degree_u, n - self.degree_v);
         let b = other.elevate(m - other.degree_u, n - other.degree_v);
         let c = a.coeffs.iter().zip(&b.coeffs).map(|(x, y)| x + s * y).collect();
@@ -203,21 +190,75 @@ impl Bernstein2 {
 
     /// The u-projection of the control net: for each i, (min_j c_ij, max_j c_ij),
     /// the band that bivariate clipping in u intersects with the axis.
-    pub fn u_envelope(&self) -> (Vec<f64>, Vec<f64>) {
+    pub fn u_envelope(&self) -> (Coeffs, Coeffs) {
         let nv = self.degree_v + 1;
-        (0..=self.degree_u).map(|i| super::coeff_bounds(&self.coeffs[i * nv..(i + 1) * nv])).unzip()
+        let mut lo = Coeffs::with_capacity(self.degree_u + 1);
+        let mut hi = Coeffs::with_capacity(self.degree_u + 1);
+        for row in self.coeffs.chunks_exact(nv) {
+            let (a, b) = super::coeff_bounds(row);
+            lo.push(a);
+            hi.push(b);
+        }
+        (lo, hi)
     }
 
     /// The v-projection of the control net: for each j, (min_i c_ij, max_i c_ij).
-    pub fn v_envelope(&self) -> (Vec<f64>, Vec<f64>) {
+    pub fn v_envelope(&self) -> (Coeffs, Coeffs) {
         let nv = self.degree_v + 1;
-        (0..nv)
-            .map(|j| {
-                (0..=self.degree_u)
-                    .map(|i| self.coeffs[i * nv + j])
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)))
-            })
-            .unzip()
+        let mut lo = Coeffs::from_slice(&self.coeffs[..nv]);
+        let mut hi = lo.clone();
+        for row in self.coeffs.chunks_exact(nv).skip(1) {
+            for ((l, h), &x) in lo.iter_mut().zip(hi.iter_mut()).zip(row) {
+                *l = l.min(x);
+                *h = h.max(x);
+            }
+        }
+        (lo, hi)
+    }
+
+    /// The u-projection ([`Bernstein2::u_envelope`]) of a·p + b·q for p and
+    /// q of the same degrees, without forming the combination (each
+    /// coefficient a·p_ij + b·q_ij is computed as [`Bernstein2::combine`]
+    /// would).
+    ///
+    /// # Panics
+    /// If the degrees differ.
+    pub fn combined_u_envelope(a: f64, p: &Bernstein2, b: f64, q: &Bernstein2) -> (Coeffs, Coeffs) {
+        assert!(p.degree_u == q.degree_u && p.degree_v == q.degree_v, "combined envelopes need equal degrees");
+        let nv = p.degree_v + 1;
+        let mut lo = Coeffs::with_capacity(p.degree_u + 1);
+        let mut hi = Coeffs::with_capacity(p.degree_u + 1);
+        for (rp, rq) in p.coeffs.chunks_exact(nv).zip(q.coeffs.chunks_exact(nv)) {
+            let (mut l, mut h) = (f64::INFINITY, f64::NEG_INFINITY);
+            for (x, y) in rp.iter().zip(rq) {
+                let c = a * x + b * y;
+                l = l.min(c);
+                h = h.max(c);
+            }
+            lo.push(l);
+            hi.push(h);
+        }
+        (lo, hi)
+    }
+
+    /// The v-projection ([`Bernstein2::v_envelope`]) of a·p + b·q (see
+    /// [`Bernstein2::combined_u_envelope`]).
+    ///
+    /// # Panics
+    /// If the degrees differ.
+    pub fn combined_v_envelope(a: f64, p: &Bernstein2, b: f64, q: &Bernstein2) -> (Coeffs, Coeffs) {
+        assert!(p.degree_u == q.degree_u && p.degree_v == q.degree_v, "combined envelopes need equal degrees");
+        let nv = p.degree_v + 1;
+        let mut lo: Coeffs = (0..nv).map(|_| f64::INFINITY).collect();
+        let mut hi: Coeffs = (0..nv).map(|_| f64::NEG_INFINITY).collect();
+        for (rp, rq) in p.coeffs.chunks_exact(nv).zip(q.coeffs.chunks_exact(nv)) {
+            for (((l, h), x), y) in lo.iter_mut().zip(hi.iter_mut()).zip(rp).zip(rq) {
+                let c = a * x + b * y;
+                *l = l.min(c);
+                *h = h.max(c);
+            }
+        }
+        (lo, hi)
     }
 }
 
@@ -310,6 +351,54 @@ impl Bernstein2 {
         (p, pu, pv)
     }
 
+    /// (p, p_u, p_v, p_uu, p_uv, p_vv) at (u, v) in one pass: de Casteljau
+    /// to the second-to-last level along each row (in v), giving each row's
+    /// value, first and second derivative, then the same along the columns
+    /// of those three.
+    pub fn eval_with_hessian(&self, u: f64, v: f64) -> [f64; 6] {
+        let m = self.degree_u;
+        let mut vals = Coeffs::with_capacity(m + 1);
+        let mut dvs = Coeffs::with_capacity(m + 1);
+        let mut dvvs = Coeffs::with_capacity(m + 1);
+        for i in 0..=m {
+            let [p, d, dd] = eval_slice_second(self.row(i), v);
+            vals.push(p);
+            dvs.push(d);
+            dvvs.push(dd);
+        }
+        let [p, pu, puu] = eval_slice_second(&vals, u);
+        let [pv, puv, _] = eval_slice_second(&dvs, u);
+        let pvv = super::eval_coeffs(&dvvs, u);
+        [p, pu, pv, puu, puv, pvv]
+    }
+
+    /// Bounds of the second derivatives over the square from the control
+    /// net: (min p_uu, min p_vv, max |p_uv|), the coefficient ranges of the
+    /// nets m(m-1)Δ²_u c (degrees (m-2, n)), n(n-1)Δ²_v c and mnΔ_uΔ_v c.
+    /// A degree below 2 gives 0 for that second derivative.
+    pub fn second_derivative_bounds(&self) -> (f64, f64, f64) {
+        let (m, n) = (self.degree_u, self.degree_v);
+        let nv = n + 1;
+        let c = &self.coeffs;
+        let (mut auu, mut avv, mut buv) = (f64::INFINITY, f64::INFINITY, 0.0f64);
+        let (ku, kv, kuv) = ((m * m.saturating_sub(1)) as f64, (n * n.saturating_sub(1)) as f64, (m * n) as f64);
+        for i in 0..=m {
+            for j in 0..=n {
+                let x = c[i * nv + j];
+                if i + 2 <= m {
+                    auu = auu.min(ku * (c[(i + 2) * nv + j] - 2.0 * c[(i + 1) * nv + j] + x));
+                }
+                if j + 2 <= n {
+                    avv = avv.min(kv * (c[i * nv + j + 2] - 2.0 * c[i * nv + j + 1] + x));
+                }
+                if i < m && j < n {
+                    buv = buv.max((kuv * (c[(i + 1) * nv + j + 1] - c[(i + 1) * nv + j] - c[i * nv + j + 1] + x)).abs());
+                }
+            }
+        }
+        (if m < 2 { 0.0 } else { auu }, if n < 2 { 0.0 } else { avv }, buv)
+    }
+
     /// The mean of (∂p/∂u, ∂p/∂v) over the square, exactly:
     /// ∫∫ p_u = ∫ (p(1, v) - p(0, v)) dv = mean_j c_mj - mean_j c_0j (each
     /// B_j^n integrates to 1/(n + 1)), and likewise in v. O(m + n); a cheap
@@ -336,23 +425,96 @@ impl Bernstein2 {
     }
 
     /// Restricts p in v to \[a, b\] ⊆ \[0, 1\] (u untouched), in place:
-    /// the net is transposed, restricted along its rows as in
-    /// [`Bernstein2::restrict_u_in_place`], and transposed back.
+    /// each row (contiguous, fixed i) restricted as a univariate polynomial
+    /// ([`super::restrict_in_place`]); no allocation.
     pub fn restrict_v_in_place(&mut self, a: f64, b: f64) {
         if (a <= 0.0 && b >= 1.0) || self.degree_v == 0 {
             return;
         }
-        let (mu, nv) = (self.degree_u + 1, self.degree_v + 1);
-        let mut t = vec![0.0; mu * nv];
-        for i in 0..mu {
-            for j in 0..nv {
-                t[j * mu + i] = self.coeffs[i * nv + j];
+        for row in self.coeffs.chunks_exact_mut(self.degree_v + 1) {
+            super::restrict_in_place(row, a, b);
+        }
+    }
+
+    /// Restricts p to \[u0, u1\] × \[v0, v1\] in place (see
+    /// [`Bernstein2::restrict`]); no allocation.
+    pub fn restrict_in_place(&mut self, u0: f64, u1: f64, v0: f64, v1: f64) {
+        self.restrict_u_in_place(u0, u1);
+        self.restrict_v_in_place(v0, v1);
+    }
+
+    /// Makes `self` the restriction of `src` (of the same degrees) to
+    /// \[u0, u1\] × \[v0, v1\], reusing `self`'s storage.
+    ///
+    /// # Panics
+    /// If the degrees differ.
+    pub fn assign_restricted(&mut self, src: &Bernstein2, u0: f64, u1: f64, v0: f64, v1: f64) {
+        assert!(self.degree_u == src.degree_u && self.degree_v == src.degree_v, "assign_restricted needs equal degrees");
+        self.coeffs.copy_from_slice(&src.coeffs);
+        self.restrict_in_place(u0, u1, v0, v1);
+    }
+
+    /// The halves \[0, t\] and \[t, 1\] in u, each reparametrized to \[0, 1\],
+    /// by one de Casteljau pass with whole rows as the points: the working
+    /// net ends as the right half, and level k's first row is row k of the
+    /// left half.
+    pub fn split_u(&self, t: f64) -> (Bernstein2, Bernstein2) {
+        let (m, nv) = (self.degree_u, self.degree_v + 1);
+        let mut right = self.clone();
+        let mut left = self.clone();
+        let s = 1.0 - t;
+        for level in 1..=m {
+            for k in 0..=(m - level) {
+                let (head, tail) = right.coeffs.split_at_mut((k + 1) * nv);
+                for (x, y) in head[k * nv..].iter_mut().zip(&tail[..nv]) {
+                    *x = s * *x + t * y;
+                }
+            }
+            left.coeffs[level * nv..(level + 1) * nv].copy_from_slice(&right.coeffs[..nv]);
+        }
+        (left, right)
+    }
+
+    /// The halves \[0, t\] and \[t, 1\] in v (see [`Bernstein2::split_u`]),
+    /// row by row.
+    pub fn split_v(&self, t: f64) -> (Bernstein2, Bernstein2) {
+        let n = self.degree_v;
+        let mut right = self.clone();
+        let mut left = self.clone();
+        let s = 1.0 - t;
+        for (r, l) in right.coeffs.chunks_exact_mut(n + 1).zip(left.coeffs.chunks_exact_mut(n + 1)) {
+            for level in 1..=n {
+                for k in 0..=(n - level) {
+                    r[k] = s * r[k] + t * r[k + 1];
+                }
+                l[level] = r[0];
             }
         }
-        restrict_rows(&mut t, mu, a, b);
-        for i in 0..mu {
-            for j in 0..nv {
-                self.coeffs[i * nv + j] = t[j * mu + i];
+        (left, right)
+    }
+
+    /// p at every point of the grid `us` × `vs`, into `out` (row-major,
+    /// `out[a * vs.len() + b]` = p(us\[a\], vs\[b\])): the Bernstein basis
+    /// values at the grid's coordinates once, then two small matrix
+    /// products, O(m·n·(|us| + |vs|)) instead of a de Casteljau per point.
+    ///
+    /// # Panics
+    /// If `out` is shorter than the grid.
+    pub fn eval_grid(&self, us: &[f64], vs: &[f64], out: &mut [f64]) {
+        let (m, n) = (self.degree_u, self.degree_v);
+        let basis = |deg: usize, t: f64, k: usize| binomial(deg, k) * t.powi(k as i32) * (1.0 - t).powi((deg - k) as i32);
+        let bv: Vec<f64> = vs.iter().flat_map(|&v| (0..=n).map(move |j| basis(n, v, j))).collect();
+        let mut row = vec![0.0; n + 1];
+        for (a, &u) in us.iter().enumerate() {
+            row.iter_mut().for_each(|x| *x = 0.0);
+            for (i, ci) in self.coeffs.chunks_exact(n + 1).enumerate() {
+                let b = basis(m, u, i);
+                for (x, c) in row.iter_mut().zip(ci) {
+                    *x += b * c;
+                }
+            }
+            for (b, bj) in bv.chunks_exact(n + 1).enumerate() {
+                out[a * vs.len() + b] = row.iter().zip(bj).map(|(x, y)| x * y).sum();
             }
         }
     }
@@ -382,32 +544,18 @@ impl Bernstein2 {
 /// [`super::restrict_in_place`] with each scalar operation done on a whole
 /// row.
 fn restrict_rows(c: &mut [f64], len: usize, a: f64, b: f64) {
-    let rows = c.len() / len;
-    let n = rows - 1;
-    // Row k-1 and row k as (read, write) slices.
-    let lerp = |c: &mut [f64], dst: usize, src: usize, s: f64, t: f64| {
-        // row[dst] = s·row[min] + t·row[max] for adjacent rows dst, src.
-        let (lo, hi) = if dst < src { (dst, src) } else { (src, dst) };
-        let (head, tail) = c.split_at_mut(hi * len);
-        let x = &mut head[lo * len..(lo + 1) * len];
-        let y = &mut tail[..len];
-        if dst < src {
-            for (p, q) in x.iter_mut().zip(y.iter()) {
-                *p = s * *p + t * q;
-            }
-        } else {
-            for (p, q) in y.iter_mut().zip(x.iter()) {
-                *p = s * q + t * *p;
-            }
-        }
-    };
+    let n = c.len() / len - 1;
     if b < 1.0 {
         // Keep [0, b]: level r replaces row k (k >= r, highest first) by
         // (1 - b)·row[k-1] + b·row[k].
         let s = 1.0 - b;
         for r in 1..=n {
             for k in (r..=n).rev() {
-                lerp(c, k, k - 1, s, b);
+                let (head, tail) = c.split_at_mut(k * len);
+                let prev = &head[(k - 1) * len..];
+                for (x, p) in tail[..len].iter_mut().zip(prev) {
+                    *x = s * p + b * *x;
+                }
             }
         }
     }
@@ -417,10 +565,37 @@ fn restrict_rows(c: &mut [f64], len: usize, a: f64, b: f64) {
         let s = 1.0 - t;
         for m in (1..=n).rev() {
             for k in 0..m {
-                lerp(c, k, k + 1, s, t);
+                let (head, tail) = c.split_at_mut((k + 1) * len);
+                let next = &tail[..len];
+                for (x, q) in head[k * len..].iter_mut().zip(next) {
+                    *x = s * *x + t * q;
+                }
             }
         }
     }
+}
+
+/// (p(t), p'(t), p''(t)) of a coefficient slice: de Casteljau down to the
+/// three points of level n - 2, b0, b1, b2; then p = s·a0 + t·a1 with
+/// a_k = s·b_k + t·b_k+1, p' = n(a1 - a0), p'' = n(n-1)(b2 - 2b1 + b0).
+fn eval_slice_second(c: &[f64], t: f64) -> [f64; 3] {
+    let n = c.len() - 1;
+    if n == 0 {
+        return [c[0], 0.0, 0.0];
+    }
+    let s = 1.0 - t;
+    if n == 1 {
+        return [s * c[0] + t * c[1], c[1] - c[0], 0.0];
+    }
+    let mut b = super::Coeffs::from_slice(c);
+    for r in (3..=n).rev() {
+        for k in 0..r {
+            b[k] = s * b[k] + t * b[k + 1];
+        }
+    }
+    let (a0, a1) = (s * b[0] + t * b[1], s * b[1] + t * b[2]);
+    let nf = n as f64;
+    [s * a0 + t * a1, nf * (a1 - a0), nf * (nf - 1.0) * (b[2] - 2.0 * b[1] + b[0])]
 }
 
 /// (p(t), p'(t)) of a coefficient slice by one de Casteljau pass.
@@ -478,44 +653,63 @@ pub fn dot(x: &[Bernstein2], y: &[Bernstein2]) -> Bernstein2 {
         "dot needs equal degrees within each list"
     );
     let (m, n) = (m1 + m2, n1 + n2);
-    let nv = n + 1;
-    let mut c = vec![0.0; (m + 1) * nv];
-    // Scaled coefficients once: a_ij = C(m1,i)C(n1,j)·x_ij, and likewise for y.
-    let scaled = |p: &Bernstein2, dm: usize, dn: usize| -> Vec<f64> {
-        let mut s = Vec::with_capacity(p.coeffs.len());
-        for i in 0..=dm {
-            for j in 0..=dn {
-                s.push(binomial(dm, i) * binomial(dn, j) * p.coeffs[i * (dn + 1) + j]);
-            }
-        }
-        s
-    };
-    let xs: Vec<Vec<f64>> = x.iter().map(|p| scaled(p, m1, n1)).collect();
-    let ys: Vec<Vec<f64>> = y.iter().map(|p| scaled(p, m2, n2)).collect();
-    for (a, b) in xs.iter().zip(&ys) {
-        for i1 in 0..=m1 {
-            for j1 in 0..=n1 {
-                let aij = a[i1 * (n1 + 1) + j1];
-                if aij == 0.0 {
-                    continue;
-                }
-                for i2 in 0..=m2 {
-                    let out = &mut c[(i1 + i2) * nv + j1..(i1 + i2) * nv + j1 + n2 + 1];
-                    let brow = &b[i2 * (n2 + 1)..(i2 + 1) * (n2 + 1)];
-                    for (o, bv) in out.iter_mut().zip(brow) {
-                        *o += aij * bv;
-                    }
-                }
-            }
-        }
+    let mut c = vec![0.0; (m + 1) * (n + 1)];
+    let mut scratch = Vec::new();
+    for (p, q) in x.iter().zip(y) {
+        accumulate_product(&mut c, p, q, &mut scratch);
     }
+    normalize_product(&mut c, m, n);
+    Bernstein2::new(m, n, c)
+}
+
+/// The scale factors C(m, i)·C(n, j) of a net of degrees (m, n), row-major.
+fn scale_factors(m: usize, n: usize, out: &mut Vec<f64>) {
+    out.clear();
     for i in 0..=m {
         let bi = binomial(m, i);
-        for j in 0..=n {
-            c[i * nv + j] /= bi * binomial(n, j);
+        out.extend((0..=n).map(|j| bi * binomial(n, j)));
+    }
+}
+
+/// Adds p·q to `c` (degrees (m + m', n + n')) in the scaled basis:
+/// c_(i1+i2)(j1+j2) += C(m,i1)C(n,j1) p_i1j1 · C(m',i2)C(n',j2) q_i2j2.
+/// [`normalize_product`] divides by C(m+m', i)C(n+n', j) at the end.
+/// `scratch` holds q's scaled net (reused across calls).
+fn accumulate_product(c: &mut [f64], p: &Bernstein2, q: &Bernstein2, scratch: &mut Vec<f64>) {
+    let (m1, n1, m2, n2) = (p.degree_u, p.degree_v, q.degree_u, q.degree_v);
+    let nv = n1 + n2 + 1;
+    let (r1, r2) = (n1 + 1, n2 + 1);
+    scale_factors(m2, n2, scratch);
+    for (s, y) in scratch.iter_mut().zip(&q.coeffs) {
+        *s *= y;
+    }
+    for i1 in 0..=m1 {
+        let bi = binomial(m1, i1);
+        for j1 in 0..=n1 {
+            let a = bi * binomial(n1, j1) * p.coeffs[i1 * r1 + j1];
+            if a == 0.0 {
+                continue;
+            }
+            for (i2, brow) in scratch.chunks_exact(r2).enumerate() {
+                let base = (i1 + i2) * nv + j1;
+                for (o, bv) in c[base..base + r2].iter_mut().zip(brow) {
+                    *o += a * bv;
+                }
+            }
         }
     }
-    Bernstein2::new(m, n, c)
+}
+
+/// Divides a product accumulated by [`accumulate_product`] (degrees (m, n))
+/// by its scale factors C(m, i)·C(n, j).
+fn normalize_product(c: &mut [f64], m: usize, n: usize) {
+    let nv = n + 1;
+    for (i, row) in c.chunks_exact_mut(nv).enumerate().take(m + 1) {
+        let bi = binomial(m, i);
+        for (j, x) in row.iter_mut().enumerate() {
+            *x /= bi * binomial(n, j);
+        }
+    }
 }
 
 /// (min, max) of the coefficient ratios a_ij / b_ij of two polynomials of
@@ -604,6 +798,33 @@ mod tests {
         let pw = Bernstein2::constant(2.0, 0, 0);
         let qp = quotient_rule_numerator_u(&n, &pw);
         assert!((qp.eval(0.3, 0.4) - 2.0 * n.derivative_u().eval(0.3, 0.4)).abs() < 1e-14);
+        let (l, r) = n.split_u(0.3);
+        let (bl, br) = n.split_v(0.6);
+        let mut grid = [0.0; 6];
+        n.eval_grid(&[0.0, 0.25, 1.0], &[0.4, 1.0], &mut grid);
+        for (u, v) in [(0.1, 0.2), (0.5, 0.5), (0.9, 0.33)] {
+            assert!((l.eval(u, v) - n.eval(0.3 * u, v)).abs() < 1e-14 && (r.eval(u, v) - n.eval(0.3 + 0.7 * u, v)).abs() < 1e-14);
+            assert!((bl.eval(u, v) - n.eval(u, 0.6 * v)).abs() < 1e-14 && (br.eval(u, v) - n.eval(u, 0.6 + 0.4 * v)).abs() < 1e-14);
+        }
+        for (a, u) in [0.0, 0.25, 1.0].iter().enumerate() {
+            for (b, v) in [0.4, 1.0].iter().enumerate() {
+                assert!((grid[a * 2 + b] - n.eval(*u, *v)).abs() < 1e-14);
+            }
+        }
+        let e = n.elevate(1, 2);
+        let (h, step) = (1e-4, 1e-4);
+        for (u, v) in [(0.2, 0.3), (0.7, 0.9)] {
+            let [p, pu, pv, puu, puv, pvv] = e.eval_with_hessian(u, v);
+            let (_, gu0, gv0) = e.eval_with_gradient(u, v);
+            let (_, gu1, gv1) = e.eval_with_gradient(u + h, v);
+            let (_, _, gv2) = e.eval_with_gradient(u, v + step);
+            assert!((p - e.eval(u, v)).abs() < 1e-13 && (pu - gu0).abs() < 1e-12 && (pv - gv0).abs() < 1e-12);
+            assert!(
+                (puu - (gu1 - gu0) / h).abs() < 1e-2 && (puv - (gv1 - gv0) / h).abs() < 1e-2 && (pvv - (gv2 - gv0) / step).abs() < 1e-2
+            );
+            let (auu, avv, buv) = e.second_derivative_bounds();
+            assert!(auu <= puu + 1e-12 && avv <= pvv + 1e-12 && puv.abs() <= buv + 1e-12);
+        }
         let bound = n.derivative_u_bound();
         let du = n.derivative_u();
         assert!(du.coeffs().iter().zip(bound.coeffs()).all(|(x, y)| x.abs() <= *y));

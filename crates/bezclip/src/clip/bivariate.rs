@@ -520,9 +520,12 @@ fn clip_round(cell: &Cell, tf: f64, tg: f64, pre: Option<&[[f64; 2]; 2]>, in_u: 
         let (fm, gm) = (cell.f.max_abs(), cell.g.max_abs());
         for row in m {
             let (a, b) = (row[0], row[1]);
-            let p = Bernstein2::combine(a, &cell.f, b, &cell.g);
             let t = a.abs() * tf + b.abs() * tg + 2.0 * f64::EPSILON * (a.abs() * fm + b.abs() * gm);
-            let (lo, hi) = env(&p);
+            let (lo, hi) = if in_u {
+                Bernstein2::combined_u_envelope(a, &cell.f, b, &cell.g)
+            } else {
+                Bernstein2::combined_v_envelope(a, &cell.f, b, &cell.g)
+            };
             out = intersect(out, clip_envelope(&lo, &hi, t)?)?;
         }
     }

@@ -139,6 +139,21 @@ impl RationalBezierSurface {
         (su, sv)
     }
 
+    /// (S, ∂S/∂u, ∂S/∂v) at (u, v) in one pass (the quotient rule on the
+    /// values and gradients of the numerators and the weight; no net is
+    /// formed).
+    pub fn eval_with_partials(&self, u: f64, v: f64) -> (Vec3, Vec3, Vec3) {
+        let (w, wu, wv) = self.w.eval_with_gradient(u, v);
+        let (mut p, mut su, mut sv) = ([0.0; 3], [0.0; 3], [0.0; 3]);
+        for c in 0..3 {
+            let (x, xu, xv) = self.x[c].eval_with_gradient(u, v);
+            p[c] = x / w;
+            su[c] = (xu - p[c] * wu) / w;
+            sv[c] = (xv - p[c] * wv) / w;
+        }
+        (p, su, sv)
+    }
+
     /// The sub-patch on \[u0, u1\] × \[v0, v1\] as a patch on \[0, 1\]².
     pub fn restrict(&self, u0: f64, u1: f64, v0: f64, v1: f64) -> RationalBezierSurface {
         let w = if self.is_polynomial() { self.w.clone() } else { self.w.restrict(u0, u1, v0, v1) };
@@ -302,6 +317,8 @@ mod tests {
         }
         let (su, sv) = o.partials(0.3, 0.6);
         let p = o.eval(0.3, 0.6);
+        let (p1, su1, sv1) = o.eval_with_partials(0.3, 0.6);
+        assert!(crate::math::dist(&p, &p1) < 1e-15 && crate::math::dist(&su, &su1) < 1e-13 && crate::math::dist(&sv, &sv1) < 1e-13);
         assert!(crate::math::dot(&su, &p).abs() < 1e-13 && crate::math::dot(&sv, &p).abs() < 1e-13);
         let r = o.restrict(0.2, 0.5, 0.1, 0.9);
         assert!(crate::math::dist(&r.eval(0.5, 0.5), &o.eval(0.35, 0.5)) < 1e-14);

@@ -46,7 +46,7 @@ use crate::query::curve_roots::FORMATION_ULPS;
 use crate::query::distance::distance_curve_point::{closest_on_curve, result_from_gap};
 use crate::query::extrema::extrema_surface_point::{patch_edges, place_on_patch, PatchSystem, POINT_CELL_TOLS};
 use crate::query::{DistanceResult, Place, QueryError, QueryOptions, QueryStats};
-use crate::surface::{RationalBezierSurface, Surface};
+use crate::surface::{RationalBezierSurface, Surface, SurfacePatch};
 
 /// The closest places on a surface to a point.
 #[derive(Clone, Debug, PartialEq)]
@@ -71,20 +71,152 @@ struct Bounds {
     /// K·ε·Σ_c (max|X_c| + |Q_c|·max W)², K = FORMATION_ULPS·(deg_u + deg_v + 2).
     /// It is what decides near Q: there r² (r ≈ tol) is far below it.
     roundoff: f64,
+    /// d2 and w2 restricted to the cell being judged (reused storage).
+    d2_cell: Bernstein2,
+    w2_cell: Bernstein2,
 }
 
 impl Bounds {
-    fn new(patch: &RationalBezierSurface, sys: &PatchSystem, q: &Vec3) -> Self {
+    fn new(patch: &RationalBezierSurface, q: &Vec3) -> Self {
         let w = patch.weight();
         let x = patch.numerators();
-        let d2 = dot(&sys.offsets, &sys.offsets);
+        let offsets = [x[0].add_scaled(w, -q[0]), x[1].add_scaled(w, -q[1]), x[2].add_scaled(w, -q[2])];
+        let d2 = dot(&offsets, &offsets);
         // max Σ_c Yb_c² <= Σ_c (max Yb_c)² (product coefficients are convex
         // combinations of products of coefficients), Yb_c = |X_c| + |Q_c|·W.
         let (_, wmax) = w.bounds();
         let yb2: f64 = (0..3).map(|c| (x[c].max_abs() + q[c].abs() * wmax).powi(2)).sum();
         let k = FORMATION_ULPS * f64::EPSILON * (d2.degree_u() + d2.degree_v() + 2) as f64;
         let w2 = dot(std::slice::from_ref(w), std::slice::from_ref(w));
-        Self { d2, w2, roundoff: k * yb2 }
+        Self { d2_cell: d2.clone(), w2_cell: w2.clone(), d2, w2, roundoff: k * yb2 }
+    }
+
+    /// Restricts d2 and w2 to `cell` (into `d2_cell`, `w2_cell`); true when
+    /// W² is a constant (then `w2` itself serves).
+    fn restrict_to(&mut self, cell: &ParamBox) -> bool {
+        let ([u0, u1], [v0, v1]) = (cell.u, cell.v);
+        self.d2_cell.assign_restricted(&self.d2, u0, u1, v0, v1);
+        let constant_w = self.w2.degree_u() == 0 && self.w2.degree_v() == 0;
+        if !constant_w {
+            self.w2_cell.assign_restricted(&self.w2, u0, u1, v0, v1);
+        }
+        constant_w
+    }
+
+    /// True when every coefficient of |Y|² - r²W² (nets `d2` and `w2` of a
+    /// cell, restricted from this patch's) exceeds the roundoff: |S - Q| > r
+    /// on the whole closed cell (its edges included).
+    fn outside_nets(&self, d2: &Bernstein2, w2: &Bernstein2, r: f64) -> bool {
+        let (e, r2) = (self.roundoff, r * r);
+        if w2.degree_u() == 0 && w2.degree_v() == 0 {
+            let w = w2.coeffs()[0];
+            d2.coeffs().iter().all(|&d| d - r2 * w > e)
+        } else {
+            d2.coeffs().iter().zip(w2.coeffs()).all(|(&d, &w)| d - r2 * w > e)
+        }
+    }
+
+    /// The largest error of a coefficient (or a value) of |Y|² - r²W²:
+    /// the formation roundoff plus a few ulps of the magnitudes.
+    fn coeff_error(&self, r: f64) -> f64 {
+        self.roundoff + 16.0 * f64::EPSILON * (self.d2.max_abs() + r * r * self.w2.max_abs())
+    }
+
+    /// The margin a value of |Y|² - r²W² computed at a point (with its
+    /// tangent-plane correction) must exceed to prove it positive.
+    fn margin(&self, r: f64) -> f64 {
+        4.0 * self.coeff_error(r)
+    }
+
+    /// True when F_ρ = |Y|² - ρ²W² is strictly convex on the cell (nets
+    /// `d2`, `w2`) for every ρ in \[0, r\]: its Hessian is linear in ρ², so
+    /// positive definite at ρ = 0 and ρ = r suffices, and each is proven
+    /// from the coefficient ranges of the second-derivative nets
+    /// (min F_uu > 0, min F_vv > 0, min F_uu · min F_vv > max |F_uv|²,
+    /// each beyond the differences of the coefficients' errors).
+    ///
+    /// Then a stationary point x of D in the cell with D(x) = ρ² <= r² is
+    /// the unique minimizer of D on the cell: ∇F_ρ(x) = W²∇D + (D - ρ²)∇W²
+    /// = 0, so x minimizes the convex F_ρ, F_ρ >= F_ρ(x) = 0 on the cell
+    /// (D >= ρ²), with equality only at x.
+    fn convex(&self, d2: &Bernstein2, w2: &Bernstein2, r: f64) -> bool {
+        let (m, n) = (d2.degree_u() as f64, d2.degree_v() as f64);
+        let constant_w = w2.degree_u() == 0 && w2.degree_v() == 0;
+        let check = |p: &Bernstein2, rho: f64| {
+            let e = 8.0 * self.coeff_error(rho);
+            let (auu, avv, buv) = p.second_derivative_bounds();
+            let (auu, avv, buv) = (auu - m * (m - 1.0) * e, avv - n * (n - 1.0) * e, buv + m * n * e);
+            auu > 0.0 && avv > 0.0 && auu * avv > buv * buv
+        };
+        if !check(d2, 0.0) {
+            return false;
+        }
+        constant_w || check(&Bernstein2::combine(1.0, d2, -r * r, w2), r)
+    }
+
+    /// (F, F_u, F_v, F_uu, F_uv, F_vv) of F = |Y|² - ρ²W² at (u, v) in patch
+    /// parameters.
+    fn f_rho(&self, rho2: f64, u: f64, v: f64) -> [f64; 6] {
+        let d = self.d2.eval_with_hessian(u, v);
+        let w = self.w2.eval_with_hessian(u, v);
+        std::array::from_fn(|k| d[k] - rho2 * w[k])
+    }
+
+    /// A lower bound of F_r = |Y|² - r²W² on a cell where it is convex:
+    /// F_r(y) >= F_r(x) + ∇F_r(x)·(y - x) for any x in the cell, the linear
+    /// part least at a corner. x is the cell's minimizer of F_r,
+    /// approximated by Newton's method clamped to the cell (only the
+    /// bound's tightness depends on it).
+    fn lower_bound(&self, cell: &ParamBox, r: f64) -> f64 {
+        let r2 = r * r;
+        let (mut u, mut v) = cell.center();
+        for _ in 0..CELL_NEWTON_STEPS {
+            let [_, fu, fv, fuu, fuv, fvv] = self.f_rho(r2, u, v);
+            let det = fuu * fvv - fuv * fuv;
+            if !(det > 0.0 && det.is_finite()) {
+                break;
+            }
+            let nu = (u - (fvv * fu - fuv * fv) / det).clamp(cell.u[0], cell.u[1]);
+            let nv = (v - (fuu * fv - fuv * fu) / det).clamp(cell.v[0], cell.v[1]);
+            // On a face, Newton along it alone (the other coordinate held).
+            let nv = if nu != u - (fvv * fu - fuv * fv) / det && fvv > 0.0 { (v - fv / fvv).clamp(cell.v[0], cell.v[1]) } else { nv };
+            let nu = if nv != v - (fuu * fv - fuv * fu) / det && fuu > 0.0 { (u - fu / fuu).clamp(cell.u[0], cell.u[1]) } else { nu };
+            let settled = (nu - u).abs() <= LOWER_BOUND_STEP && (nv - v).abs() <= LOWER_BOUND_STEP;
+            (u, v) = (nu, nv);
+            if settled {
+                break;
+            }
+        }
+        let [f, fu, fv, ..] = self.f_rho(r2, u, v);
+        let lin = |g: f64, x: f64, [lo, hi]: [f64; 2]| (g * (lo - x)).min(g * (hi - x));
+        f + lin(fu, u, cell.u) + lin(fv, v, cell.v)
+    }
+
+    /// The stationary point of D in the closed cell, by Newton's method on
+    /// ∇F_ρ with ρ² = D at the current point (there ∇F_ρ = W²∇D and the
+    /// Hessian is W² times D's), from the cell's center; `None` when it
+    /// leaves the cell or does not settle to `ptol / 16`.
+    fn stationary_point(&self, cell: &ParamBox, ptol: [f64; 2]) -> Option<(f64, f64)> {
+        let (mut u, mut v) = cell.center();
+        for _ in 0..CELL_NEWTON_STEPS {
+            let dh = self.d2.eval_with_hessian(u, v);
+            let wh = self.w2.eval_with_hessian(u, v);
+            let rho2 = dh[0] / wh[0];
+            let [_, fu, fv, fuu, fuv, fvv]: [f64; 6] = std::array::from_fn(|k| dh[k] - rho2 * wh[k]);
+            let det = fuu * fvv - fuv * fuv;
+            if !(det > 0.0 && det.is_finite()) {
+                return None;
+            }
+            let (du, dv) = (-(fvv * fu - fuv * fv) / det, -(fuu * fv - fuv * fu) / det);
+            (u, v) = (u + du, v + dv);
+            if !(u >= cell.u[0] && u <= cell.u[1] && v >= cell.v[0] && v <= cell.v[1]) {
+                return None;
+            }
+            if du.abs() <= ptol[0] / 16.0 && dv.abs() <= ptol[1] / 16.0 {
+                return Some((u, v));
+            }
+        }
+        None
     }
 
     /// Drop the cell when it lies outside the ball of radius `r` about Q
@@ -92,16 +224,9 @@ impl Bounds {
     /// when the distance on it is pinned to within `tol` of `center`
     /// (|Y|² - a²W² >= 0 and b²W² - |Y|² >= 0 coefficientwise, beyond the
     /// roundoff, with a, b = center ∓ tol/2).
-    fn verdict(&self, cell: &ParamBox, center: f64, r: f64, tol: f64) -> Verdict {
-        let restrict = |p: &Bernstein2| {
-            let mut p = p.clone();
-            p.restrict_u_in_place(cell.u[0], cell.u[1]);
-            p.restrict_v_in_place(cell.v[0], cell.v[1]);
-            p
-        };
-        let d2 = restrict(&self.d2);
-        let constant_w = self.w2.degree_u() == 0 && self.w2.degree_v() == 0;
-        let w2 = if constant_w { self.w2.clone() } else { restrict(&self.w2) };
+    fn verdict(&mut self, cell: &ParamBox, center: f64, r: f64, tol: f64) -> Verdict {
+        let constant_w = self.restrict_to(cell);
+        let (d2, w2) = (&self.d2_cell, if constant_w { &self.w2 } else { &self.w2_cell });
         let e = self.roundoff;
         let all = |test: &dyn Fn(f64, f64) -> bool| {
             if constant_w {
@@ -155,31 +280,46 @@ pub fn closest_points_surface_point(
             }
             let patch = &surface.patches[k];
             let bez = &patch.bezier;
-            // Corners and center seed the best so far; the edges come after the
-            // interior, each only if its control box is near enough.
-            for (s, t) in [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0), (0.5, 0.5)] {
-                best = best.min(math::dist(&bez.eval(s, t), q));
+            best = best.min(seed_distance(bez, q));
+            let mut bounds = Bounds::new(bez, q);
+            let screened = screen(&bounds, patch, q, tol, &mut best, &mut found);
+            let survivors = &screened.survivors;
+            if screened.kept.is_empty() {
+                return Ok(best + tol);
             }
-            let sys = PatchSystem::new(bez, q, tol);
-            let bounds = Bounds::new(bez, &sys, q);
-            let zeros = sys.solve(true, stats, |cell| {
-                let (u, v) = cell.center();
-                let center = math::dist(&bez.eval(u, v), q);
-                best = best.min(center);
-                bounds.verdict(cell, center, best + tol, tol)
-            })?;
-            for z in &zeros.zeros {
-                let place = place_on_patch(patch, z.u, z.v);
-                let d = math::dist(&place.point, q);
-                best = best.min(d);
-                found.push((d, place));
+            // The interior on the box of the surviving cells (the whole patch
+            // when they span it, or when f or g vanishes on the box).
+            let mut vanishing = Vanishing::Neither;
+            if let Some(first) = survivors.first() {
+                let mut bx = *first;
+                for c in &survivors[1..] {
+                    bx = ParamBox { u: [bx.u[0].min(c.u[0]), bx.u[1].max(c.u[1])], v: [bx.v[0].min(c.v[0]), bx.v[1].max(c.v[1])] };
+                }
+                vanishing = solve_interior(patch, bx, &mut bounds, q, tol, &mut best, &mut found, stats)?;
+                if vanishing != Vanishing::Neither && bx != ParamBox::UNIT {
+                    vanishing = solve_interior(patch, ParamBox::UNIT, &mut bounds, q, tol, &mut best, &mut found, stats)?;
+                }
             }
-            // With f ≡ 0 or g ≡ 0, D depends on one parameter (or none) and the
-            // edges hold the minimum; they are solved whatever their bound.
-            let vanishing = zeros.vanishing != Vanishing::Neither;
-            for (curve, map) in patch_edges(bez) {
+            // An edge can hold a point within best + tol only where a surviving
+            // cell touches it (edges u = 0, u = 1, v = 0, v = 1, in the order of
+            // `patch_edges`). With f ≡ 0 or g ≡ 0, D depends on one parameter
+            // (or none) and the edges hold the minimum; they are solved
+            // whatever their bound.
+            let touched = |e: usize| {
+                screened.kept.iter().any(|c| match e {
+                    0 => c.u[0] <= 0.0,
+                    1 => c.u[1] >= 1.0,
+                    2 => c.v[0] <= 0.0,
+                    _ => c.v[1] >= 1.0,
+                })
+            };
+            let vanishes = vanishing != Vanishing::Neither;
+            for (e, (curve, map)) in patch_edges(bez).into_iter().enumerate() {
+                if !vanishes && !touched(e) {
+                    continue;
+                }
                 let (lo, hi) = curve.pieces[0].bezier.control_box();
-                if !vanishing && math::box_distance(&lo, &hi, q) > best + tol {
+                if !vanishes && math::box_distance(&lo, &hi, q) > best + tol {
                     continue;
                 }
                 let c = closest_on_curve(&curve, q, opts, stats)?;
@@ -189,7 +329,7 @@ pub fn closest_points_surface_point(
                 best = best.min(d);
                 found.push((d, place));
             }
-            if zeros.vanishing == Vanishing::Both {
+            if vanishing == Vanishing::Both {
                 // D is constant on the patch: its corner (on the first edge) is exact.
                 let d = math::dist(&bez.eval(0.0, 0.0), q);
                 uniform_at = Some(uniform_at.map_or(d, |u: f64| u.min(d)));
@@ -208,6 +348,176 @@ pub fn closest_points_surface_point(
     }
     let uniform = uniform_at.is_some_and(|d| d <= distance + tol);
     Ok(SurfaceClosest { distance, places, uniform })
+}
+
+/// Depth of the screening quadtree ([`screen`]): cells of 1/8 of the
+/// patch's parameter square. Deeper screening proves more of the patch
+/// empty but costs a restriction per cell; at 1/8 a single minimum keeps
+/// a box of about a quarter of the square in each direction for the solver.
+const SCREEN_DEPTH: usize = 5;
+
+/// Most Newton steps in a certified cell ([`Bounds::lower_bound`],
+/// [`Bounds::stationary_point`]); from the center of a cell on which F is
+/// convex it converges quadratically, so 2^4 is ample.
+const CELL_NEWTON_STEPS: usize = 16;
+
+/// [`Bounds::lower_bound`]'s Newton stops on a step below this (in patch
+/// parameters): the bound's slack is then about |∇F|·2^-30, far below the
+/// margins it is compared with.
+const LOWER_BOUND_STEP: f64 = 1.0 / (1u64 << 30) as f64;
+
+/// Side of the seeding grid ([`seed_distance`]): 5 × 5 points, corners and
+/// center included.
+const SEED_GRID: usize = 5;
+
+/// Gauss-Newton steps from the best grid point in [`seed_distance`].
+const SEED_STEPS: usize = 4;
+
+/// An upper bound of the distance from `q` to the patch: the least distance
+/// at the points of a grid, lowered by a few box-constrained Gauss-Newton
+/// steps from the best of them. Any point's distance is a valid bound; a
+/// tight one lets the sign tests drop more of the patch from the start.
+fn seed_distance(bez: &RationalBezierSurface, q: &Vec3) -> f64 {
+    let ts: [f64; SEED_GRID] = std::array::from_fn(|i| i as f64 / (SEED_GRID - 1) as f64);
+    let mut vals = [[0.0; SEED_GRID * SEED_GRID]; 4];
+    for (c, x) in bez.numerators().iter().enumerate() {
+        x.eval_grid(&ts, &ts, &mut vals[c]);
+    }
+    let w = bez.weight();
+    if w.degree_u() == 0 && w.degree_v() == 0 {
+        vals[3] = [w.coeffs()[0]; SEED_GRID * SEED_GRID];
+    } else {
+        w.eval_grid(&ts, &ts, &mut vals[3]);
+    }
+    let (mut best, mut at) = (f64::INFINITY, (0.0, 0.0));
+    for k in 0..SEED_GRID * SEED_GRID {
+        let p = [vals[0][k] / vals[3][k], vals[1][k] / vals[3][k], vals[2][k] / vals[3][k]];
+        let d = math::dist(&p, q);
+        if d < best {
+            (best, at) = (d, (ts[k / SEED_GRID], ts[k % SEED_GRID]));
+        }
+    }
+    let (mut u, mut v) = at;
+    for _ in 0..SEED_STEPS {
+        let (p, su, sv) = bez.eval_with_partials(u, v);
+        let r = math::sub(&p, q);
+        let (a, b, c) = (math::dot(&su, &su), math::dot(&su, &sv), math::dot(&sv, &sv));
+        let (gu, gv) = (math::dot(&su, &r), math::dot(&sv, &r));
+        let det = a * c - b * b;
+        if !(det.is_finite() && det > 0.0) {
+            break;
+        }
+        let (nu, nv) = ((u - (c * gu - b * gv) / det).clamp(0.0, 1.0), (v - (a * gv - b * gu) / det).clamp(0.0, 1.0));
+        let d = math::dist(&bez.eval(nu, nv), q);
+        if d.is_nan() || d >= best {
+            break;
+        }
+        (best, u, v) = (d, nu, nv);
+    }
+    best
+}
+
+/// The cells of a quadtree of depth [`SCREEN_DEPTH`] over the patch that
+/// the sign test cannot prove farther than best + tol from `q` (each a
+/// proof: [`Bounds::outside`]); `best` is lowered by the centers of the
+/// cells split. Empty: the patch holds no point within best + tol.
+fn screen(bounds: &Bounds, patch: &SurfacePatch, q: &Vec3, tol: f64, best: &mut f64, found: &mut Vec<(f64, Place)>) -> Screened {
+    let bez = &patch.bezier;
+    let constant_w = bounds.w2.degree_u() == 0 && bounds.w2.degree_v() == 0;
+    let (speed_u, speed_v) = crate::surface::net_speeds(bez);
+    let ptol = |s: f64| if s > 0.0 { (tol / s).min(1e-3) } else { 1e-3 };
+    let ptol = [ptol(speed_u), ptol(speed_v)];
+    let mut out = Screened { survivors: Vec::new(), kept: Vec::new() };
+    let mut stack = vec![(ParamBox::UNIT, 0usize, bounds.d2.clone(), bounds.w2.clone())];
+    while let Some((cell, depth, d2, w2)) = stack.pop() {
+        let r = *best + tol;
+        if bounds.outside_nets(&d2, &w2, r) {
+            continue;
+        }
+        if bounds.convex(&d2, &w2, r) {
+            if bounds.lower_bound(&cell, r) > bounds.margin(r) {
+                continue;
+            }
+            if let Some((u, v)) = bounds.stationary_point(&cell, ptol) {
+                let place = place_on_patch(patch, u, v);
+                let d = math::dist(&place.point, q);
+                if d <= r {
+                    *best = best.min(d);
+                    found.push((d, place));
+                    out.kept.push(cell);
+                    continue;
+                }
+            }
+        }
+        if depth == SCREEN_DEPTH {
+            out.survivors.push(cell);
+            out.kept.push(cell);
+            continue;
+        }
+        let (um, vm) = cell.center();
+        *best = best.min(math::dist(&bez.eval(um, vm), q));
+        let (dl, dr) = d2.split_u(0.5);
+        let (wl, wr) = if constant_w { (w2.clone(), w2) } else { w2.split_u(0.5) };
+        for (d, w, u) in [(dl, wl, [cell.u[0], um]), (dr, wr, [um, cell.u[1]])] {
+            let (d_lo, d_hi) = d.split_v(0.5);
+            let (w_lo, w_hi) = if constant_w { (w.clone(), w) } else { w.split_v(0.5) };
+            stack.push((ParamBox { u, v: [cell.v[0], vm] }, depth + 1, d_lo, w_lo));
+            stack.push((ParamBox { u, v: [vm, cell.v[1]] }, depth + 1, d_hi, w_hi));
+        }
+    }
+    out
+}
+
+/// What [`screen`] leaves: the cells for the bivariate solver, and every
+/// cell not proven to lie outside the ball (those and the certified ones),
+/// for the edges.
+struct Screened {
+    survivors: Vec<ParamBox>,
+    kept: Vec<ParamBox>,
+}
+
+/// The interior stationary points of D within best + tol on the box `bx` of
+/// the patch (the whole patch for [`ParamBox::UNIT`]), by the bivariate
+/// solver on the sub-patch with the branch and bound's judge (see the
+/// module doc); they go to `found`. `bounds` are the patch's (used as they
+/// are for the whole patch, rebuilt on the sub-patch otherwise). Returns
+/// which of f and g vanish on the box.
+#[allow(clippy::too_many_arguments)]
+fn solve_interior(
+    patch: &SurfacePatch,
+    bx: ParamBox,
+    bounds: &mut Bounds,
+    q: &Vec3,
+    tol: f64,
+    best: &mut f64,
+    found: &mut Vec<(f64, Place)>,
+    stats: &mut QueryStats,
+) -> Result<Vanishing, QueryError> {
+    let whole = bx == ParamBox::UNIT;
+    let sub;
+    let mut sub_bounds;
+    let (bez, bounds) = if whole {
+        (&patch.bezier, bounds)
+    } else {
+        sub = patch.bezier.restrict(bx.u[0], bx.u[1], bx.v[0], bx.v[1]);
+        sub_bounds = Bounds::new(&sub, q);
+        (&sub, &mut sub_bounds)
+    };
+    let sys = PatchSystem::new(bez, q, tol);
+    let zeros = sys.solve(true, stats, |cell| {
+        let (u, v) = cell.center();
+        let center = math::dist(&bez.eval(u, v), q);
+        *best = best.min(center);
+        bounds.verdict(cell, center, *best + tol, tol)
+    })?;
+    for z in &zeros.zeros {
+        let (s, t) = (bx.u[0] + z.u * bx.width_u(), bx.v[0] + z.v * bx.width_v());
+        let place = place_on_patch(patch, s.clamp(bx.u[0], bx.u[1]), t.clamp(bx.v[0], bx.v[1]));
+        let d = math::dist(&place.point, q);
+        *best = best.min(d);
+        found.push((d, place));
+    }
+    Ok(zeros.vanishing)
 }
 
 /// The error for a surface without patches (a NURBS surface the splitter
