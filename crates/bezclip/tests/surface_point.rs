@@ -906,3 +906,82 @@ fn bivariate_solver_finds_line_intersections() {
         }
     }
 }
+
+// ---------------------------------------------------------------------------
+// The screening quadtree and the convexity certificate (issue 3/5 speed work):
+// points near random rational bicubics, where cells around the minimum are
+// proven convex and their stationary point taken by Newton's method, and
+// mirrored equal minima on a rational patch.
+
+#[test]
+fn certified_cells_near_random_rational_bicubics_match_the_reference() {
+    let mut rng = ChaCha8Rng::seed_from_u64(0xCE27_1F1E);
+    let (mut failures, mut grid_misses, mut cases, mut without_solver) = (Vec::new(), Vec::new(), 0, 0);
+    let mut where_ = [0usize; 3];
+    for case in 0..150 {
+        let p = random_patch(&mut rng, 3, 3, true);
+        for k in 0..2 {
+            // A surface point pushed off by 10^-4 .. 10^-0.5 of the patch's scale.
+            let (u, v) = (rng.gen_range(0.0..1.0), rng.gen_range(0.0..1.0));
+            let s = p.eval(u, v);
+            let r = 10f64.powf(rng.gen_range(-4.0..-0.5));
+            let q = [s[0] + rng.gen_range(-r..r), s[1] + rng.gen_range(-r..r), s[2] + rng.gen_range(-r..r)];
+            cases += 1;
+            match check_against_reference(&p, &q, &format!("case {case}.{k}"), &mut where_) {
+                Ok(stats) => without_solver += (stats.clips == 0) as usize,
+                Err(e) => {
+                    // The grid can step over a narrow valley of a patch with
+                    // weights 1e4 apart. A kernel answer *below* the grid's is
+                    // a grid miss when the reference's own evaluation and
+                    // descent confirm it: S at the kernel's parameters is at
+                    // that distance and the descent from there stays there.
+                    let size = p.size();
+                    let (d, param, _, _) = kernel_distance(&p.kernel(), &q, 1e-9 * size);
+                    let (want, _, _) = reference_min(&p, &q);
+                    let (_, _, d2) = descend(&p, &q, param[0], param[1]);
+                    let confirmed = d < want
+                        && (dist(&p.eval(param[0], param[1]), &q) - d).abs() <= 1e-6 * size
+                        && (d2.max(0.0).sqrt() - d).abs() <= 1e-6 * size;
+                    if confirmed {
+                        grid_misses.push(e);
+                    } else {
+                        failures.push(e);
+                    }
+                }
+            }
+        }
+    }
+    println!("{cases} cases, {without_solver} without a clip; minima interior, on edges, at corners: {where_:?}");
+    println!("grid misses (kernel lower, confirmed by the reference's descent): {grid_misses:?}");
+    assert!(grid_misses.len() <= 2, "the reference grid missed {} minima", grid_misses.len());
+    assert!(failures.is_empty(), "{} of {cases} differ:\n{}", failures.len(), failures.join("\n"));
+    assert!(without_solver > 0, "no case was settled by the certified cells alone");
+}
+
+/// The saddle of [`saddle`] with weights symmetric under u -> 1 - u: the
+/// patch is its own mirror image in x = 0, so from a point on that plane
+/// the minima come in mirrored pairs.
+#[test]
+fn mirrored_equal_minima_on_a_rational_patch_are_both_reported() {
+    let t = [-1.0, 0.0, 1.0];
+    let a = [1.0, -1.0, 1.0];
+    let pts = (0..3).map(|i| (0..3).map(|j| [t[i], t[j], a[i] - a[j]]).collect()).collect();
+    let w = vec![vec![1.0, 0.5, 2.0], vec![3.0, 1.5, 6.0], vec![1.0, 0.5, 2.0]];
+    let p = RefPatch::new(pts, Some(w));
+    let s = p.kernel();
+    let opts = opts_for(p.size());
+    let tol = 1e-9 * p.size();
+    for q in [[0.0, 0.0, 1.0], [0.0, 0.3, 1.2], [0.0, -0.2, 0.8]] {
+        let (want, ru, _) = reference_min(&p, &q);
+        let mut stats = QueryStats::default();
+        let c = closest_points_surface_point(&s, &q, &opts, &mut stats).unwrap();
+        assert!((c.distance - want).abs() <= 1e-6 * p.size(), "{q:?}: {} vs {want}", c.distance);
+        assert!((ru - 0.5).abs() > 1e-3, "{q:?}: the reference minimum is on the mirror plane, the case tests nothing");
+        assert_eq!(c.places.len(), 2, "{q:?}: {:?}", c.places);
+        let (a, b) = (&c.places[0], &c.places[1]);
+        assert!((a.param[0] + b.param[0] - 1.0).abs() < 1e-6 && (a.param[1] - b.param[1]).abs() < 1e-6, "{q:?}: {:?}", c.places);
+        for pl in &c.places {
+            assert!((dist(&pl.point, &q) - want).abs() <= 2.0 * tol, "{q:?}: {pl:?}");
+        }
+    }
+}

@@ -484,10 +484,14 @@ impl Bernstein2 {
         let s = 1.0 - t;
         for (r, l) in right.coeffs.chunks_exact_mut(n + 1).zip(left.coeffs.chunks_exact_mut(n + 1)) {
             for level in 1..=n {
-                for k in 0..=(n - level) {
-                    r[k] = s * r[k] + t * r[k + 1];
+                let live = &mut r[..=n - level + 1];
+                let mut next = live[live.len() - 1];
+                for x in live.iter_mut().rev().skip(1) {
+                    let cur = *x;
+                    *x = s * cur + t * next;
+                    next = cur;
                 }
-                l[level] = r[0];
+                l[level] = live[0];
             }
         }
         (left, right)

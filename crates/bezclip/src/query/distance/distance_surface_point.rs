@@ -39,7 +39,7 @@
 //!
 //! Exact to the tolerance: parameters to tol / |S_u|max, tol / |S_v|max.
 
-use crate::bernstein::bivariate::{dot, Bernstein2};
+use crate::bernstein::bivariate::{dot, ratio_bounds, Bernstein2};
 use crate::clip::bivariate::{ParamBox, Vanishing, Verdict};
 use crate::math::{self, Vec3};
 use crate::query::curve_roots::FORMATION_ULPS;
@@ -71,6 +71,10 @@ struct Bounds {
     /// K·ε·Σ_c (max|X_c| + |Q_c|·max W)², K = FORMATION_ULPS·(deg_u + deg_v + 2).
     /// It is what decides near Q: there r² (r ≈ tol) is far below it.
     roundoff: f64,
+    /// Y_c = X_c - Q_c·W and W: their jets give those of d2 and w2 at a
+    /// point (cheaper than evaluating the product nets).
+    offsets: [Bernstein2; 3],
+    weight: Bernstein2,
     /// d2 and w2 restricted to the cell being judged (reused storage).
     d2_cell: Bernstein2,
     w2_cell: Bernstein2,
@@ -88,7 +92,7 @@ impl Bounds {
         let yb2: f64 = (0..3).map(|c| (x[c].max_abs() + q[c].abs() * wmax).powi(2)).sum();
         let k = FORMATION_ULPS * f64::EPSILON * (d2.degree_u() + d2.degree_v() + 2) as f64;
         let w2 = dot(std::slice::from_ref(w), std::slice::from_ref(w));
-        Self { d2_cell: d2.clone(), w2_cell: w2.clone(), d2, w2, roundoff: k * yb2 }
+        Self { d2_cell: d2.clone(), w2_cell: w2.clone(), d2, w2, roundoff: k * yb2, offsets, weight: w.clone() }
     }
 
     /// Restricts d2 and w2 to `cell` (into `d2_cell`, `w2_cell`); true when
@@ -129,8 +133,10 @@ impl Bounds {
     }
 
     /// True when F_ρ = |Y|² - ρ²W² is strictly convex on the cell (nets
-    /// `d2`, `w2`) for every ρ in \[0, r\]: its Hessian is linear in ρ², so
-    /// positive definite at ρ = 0 and ρ = r suffices, and each is proven
+    /// `d2`, `w2`) for every ρ in \[ρ_lo, r\] (ρ_lo² a lower bound of D on
+    /// the cell, 0 for a polynomial patch, where the Hessian does not depend
+    /// on ρ): the Hessian is linear in ρ², so positive definite at both ends
+    /// suffices, and each is proven
     /// from the coefficient ranges of the second-derivative nets
     /// (min F_uu > 0, min F_vv > 0, min F_uu · min F_vv > max |F_uv|²,
     /// each beyond the differences of the coefficients' errors).
@@ -148,18 +154,44 @@ impl Bounds {
             let (auu, avv, buv) = (auu - m * (m - 1.0) * e, avv - n * (n - 1.0) * e, buv + m * n * e);
             auu > 0.0 && avv > 0.0 && auu * avv > buv * buv
         };
-        if !check(d2, 0.0) {
-            return false;
+        if constant_w {
+            return check(d2, 0.0);
         }
-        constant_w || check(&Bernstein2::combine(1.0, d2, -r * r, w2), r)
+        // D >= ρ_lo² = min_ij d2_ij / w2_ij on the cell (D = d2 / w2 is a
+        // convex combination of the ratios), so no stationary point has a
+        // value below it: ρ in [ρ_lo, r] suffices.
+        let (lo, _) = ratio_bounds(d2, w2);
+        let rho_lo = lo.max(0.0).sqrt().min(r);
+        check(&Bernstein2::combine(1.0, d2, -rho_lo * rho_lo, w2), rho_lo) && check(&Bernstein2::combine(1.0, d2, -r * r, w2), r)
     }
 
     /// (F, F_u, F_v, F_uu, F_uv, F_vv) of F = |Y|² - ρ²W² at (u, v) in patch
     /// parameters.
     fn f_rho(&self, rho2: f64, u: f64, v: f64) -> [f64; 6] {
-        let d = self.d2.eval_with_hessian(u, v);
-        let w = self.w2.eval_with_hessian(u, v);
+        let (d, w) = self.jets(u, v);
         std::array::from_fn(|k| d[k] - rho2 * w[k])
+    }
+
+    /// The jets (value, first and second partials: p, p_u, p_v, p_uu, p_uv,
+    /// p_vv) of d2 = |Y|² and w2 = W² at (u, v), from those of Y_c and W:
+    /// (a²)_u = 2a·a_u, (a²)_uv = 2(a_u·a_v + a·a_uv).
+    fn jets(&self, u: f64, v: f64) -> ([f64; 6], [f64; 6]) {
+        let square = |j: &[f64; 6], acc: &mut [f64; 6]| {
+            let [a, au, av, auu, auv, avv] = *j;
+            acc[0] += a * a;
+            acc[1] += 2.0 * a * au;
+            acc[2] += 2.0 * a * av;
+            acc[3] += 2.0 * (au * au + a * auu);
+            acc[4] += 2.0 * (au * av + a * auv);
+            acc[5] += 2.0 * (av * av + a * avv);
+        };
+        let mut d = [0.0; 6];
+        for y in &self.offsets {
+            square(&y.eval_with_hessian(u, v), &mut d);
+        }
+        let mut w = [0.0; 6];
+        square(&self.weight.eval_with_hessian(u, v), &mut w);
+        (d, w)
     }
 
     /// A lower bound of F_r = |Y|² - r²W² on a cell where it is convex:
@@ -199,8 +231,7 @@ impl Bounds {
     fn stationary_point(&self, cell: &ParamBox, ptol: [f64; 2]) -> Option<(f64, f64)> {
         let (mut u, mut v) = cell.center();
         for _ in 0..CELL_NEWTON_STEPS {
-            let dh = self.d2.eval_with_hessian(u, v);
-            let wh = self.w2.eval_with_hessian(u, v);
+            let (dh, wh) = self.jets(u, v);
             let rho2 = dh[0] / wh[0];
             let [_, fu, fv, fuu, fuv, fvv]: [f64; 6] = std::array::from_fn(|k| dh[k] - rho2 * wh[k]);
             let det = fuu * fvv - fuv * fuv;
@@ -350,11 +381,11 @@ pub fn closest_points_surface_point(
     Ok(SurfaceClosest { distance, places, uniform })
 }
 
-/// Depth of the screening quadtree ([`screen`]): cells of 1/8 of the
-/// patch's parameter square. Deeper screening proves more of the patch
-/// empty but costs a restriction per cell; at 1/8 a single minimum keeps
-/// a box of about a quarter of the square in each direction for the solver.
-const SCREEN_DEPTH: usize = 5;
+/// Depth of the screening quadtree ([`screen`]): cells down to 1/16 of the
+/// patch's parameter square. Deeper screening certifies more cells (convexity
+/// holds on smaller cells) but costs a split per cell; on W3, W4 and W5
+/// depth 4 took fewer instructions than 3 or 5 (callgrind).
+const SCREEN_DEPTH: usize = 4;
 
 /// Most Newton steps in a certified cell ([`Bounds::lower_bound`],
 /// [`Bounds::stationary_point`]); from the center of a cell on which F is
