@@ -14,17 +14,42 @@
 //! hierarchy ([`crate::surface::bvh`]), in order of the distance from Q to
 //! their control box, and skipped (with whole subtrees) when that exceeds
 //! the best distance so far (plus the tolerance): a point near a model of
-//! thousands of patches visits O(log n) nodes and a few patches. Inside a patch the clipping solver asks, for every cell,
-//! whether it can hold a point closer than the best so far: with
-//! D = |Y|² / W² (Y = X - Q·W), the cell is dropped when every coefficient
-//! of |Y|² - r²·W² (equation 11 of the paper, the sphere of radius
-//! r = best + tol about Q) is positive on it, since then |S - Q| > r on the
-//! whole cell. The best so far is lowered by evaluating S at each cell's
-//! center. A cell on which the distance is pinned to within the tolerance
-//! of its center's, d_c (|Y|² - a²W² >= 0 and b²W² - |Y|² >= 0
-//! coefficientwise with a, b = d_c ∓ tol/2), is accepted whole and
-//! polished by Newton's method. Both tests demand a margin of the
-//! formation roundoff of |Y|²'s coefficients (near Q, r² is far below it).
+//! thousands of patches visits O(log n) nodes and a few patches.
+//!
+//! # Inside a patch: seeds, screening, certified cells, then the solver
+//! With D = |Y|² / W² (Y = X - Q·W) and F_ρ = |Y|² - ρ²·W² (equation 11 of
+//! the paper: the sphere of radius ρ about Q):
+//!
+//! 1. **Seeds.** D on a 5 × 5 grid (basis tables, [`Bernstein2::eval_grid`])
+//!    and a few box-constrained Gauss-Newton steps from the best grid point
+//!    give the best so far before any net is formed (`seed_distance`).
+//! 2. **Screening** (`screen`): a quadtree of depth `SCREEN_DEPTH` over
+//!    the patch, the nets of |Y|² and W² halved along with the cells. A cell
+//!    is dropped when every coefficient of F_r, r = best + tol, exceeds the
+//!    roundoff (|S - Q| > r on the closed cell). Otherwise, when F_ρ is
+//!    proven strictly convex on the cell for every ρ in \[ρ_lo, r\]
+//!    (`Bounds::convex`: the second-difference ranges of the nets at both
+//!    ends), a stationary point of D in the cell with D <= r² is the unique
+//!    minimizer of D there (see `Bounds::convex`); so the cell is dropped
+//!    when the tangent-plane lower bound of the convex F_r at its clamped
+//!    Newton minimizer exceeds the margin (`Bounds::lower_bound`), or
+//!    settled by the stationary point that Newton's method finds inside it
+//!    (`Bounds::stationary_point`). Cells left at the last level survive.
+//! 3. **Solver.** Only when cells survive is the gradient system of
+//!    [`PatchSystem`] formed, on the sub-patch of the box they span (the
+//!    whole patch when f or g vanishes on it), and solved by the bivariate
+//!    clipping solver with a judge for every cell: dropped when F_r > 0
+//!    coefficientwise as above (the best lowered by each cell's center),
+//!    accepted whole when the distance on it is pinned to within the
+//!    tolerance of its center's, d_c (|Y|² - a²W² >= 0 and b²W² - |Y|² >= 0
+//!    coefficientwise with a, b = d_c ∓ tol/2), and polished by Newton's
+//!    method. Every test demands a margin of the formation roundoff of
+//!    |Y|²'s coefficients (near Q, r² is far below it).
+//! 4. **Edges.** An edge is solved (curve kernel) only where a cell that was
+//!    not dropped touches it and its control box is within best + tol.
+//!
+//! Every drop is a proof, so a minimum (and every minimum within the
+//! tolerance of it) is found by step 2 or 3 or on an edge.
 //!
 //! # Equal minima
 //! Every candidate within the tolerance of the minimum is kept
@@ -45,6 +70,7 @@ use crate::math::{self, Vec3};
 use crate::query::curve_roots::FORMATION_ULPS;
 use crate::query::distance::distance_curve_point::{closest_on_curve, result_from_gap};
 use crate::query::extrema::extrema_surface_point::{patch_edges, place_on_patch, PatchSystem, POINT_CELL_TOLS};
+use crate::query::surface_roots::MAX_PARAM_TOL;
 use crate::query::{DistanceResult, Place, QueryError, QueryOptions, QueryStats};
 use crate::surface::{RationalBezierSurface, Surface, SurfacePatch};
 
@@ -450,13 +476,15 @@ fn seed_distance(bez: &RationalBezierSurface, q: &Vec3) -> f64 {
 
 /// The cells of a quadtree of depth [`SCREEN_DEPTH`] over the patch that
 /// the sign test cannot prove farther than best + tol from `q` (each a
-/// proof: [`Bounds::outside`]); `best` is lowered by the centers of the
-/// cells split. Empty: the patch holds no point within best + tol.
+/// proof: [`Bounds::outside_nets`]) nor settle as a certified cell; the
+/// stationary points of certified cells go to `found`, `best` is lowered by
+/// them and by the centers of the cells split. `kept` empty: the patch
+/// holds no point within best + tol.
 fn screen(bounds: &Bounds, patch: &SurfacePatch, q: &Vec3, tol: f64, best: &mut f64, found: &mut Vec<(f64, Place)>) -> Screened {
     let bez = &patch.bezier;
     let constant_w = bounds.w2.degree_u() == 0 && bounds.w2.degree_v() == 0;
     let (speed_u, speed_v) = crate::surface::net_speeds(bez);
-    let ptol = |s: f64| if s > 0.0 { (tol / s).min(1e-3) } else { 1e-3 };
+    let ptol = |s: f64| if s > 0.0 { (tol / s).min(MAX_PARAM_TOL) } else { MAX_PARAM_TOL };
     let ptol = [ptol(speed_u), ptol(speed_v)];
     let mut out = Screened { survivors: Vec::new(), kept: Vec::new() };
     let mut stack = vec![(ParamBox::UNIT, 0usize, bounds.d2.clone(), bounds.w2.clone())];
