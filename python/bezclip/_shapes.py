@@ -61,6 +61,24 @@ def _integers(value: Any, cls: str, field: str) -> Any:
     return arr.astype(np.int64).tolist()
 
 
+def _object(
+    cls: str,
+    kind: str,
+    integers: Optional[Dict[str, Any]] = None,
+    numbers: Optional[Dict[str, Any]] = None,
+    optional: Optional[Dict[str, Any]] = None,
+) -> Dict[str, Any]:
+    """The FORMAT.md object ``{"type": kind, ...}``: the ``integers`` fields
+    checked by ``_integers``, then the ``numbers`` fields and the
+    ``optional`` ones that are not None by ``_numbers`` (in that order, so
+    the first bad field is the one named)."""
+    d: Dict[str, Any] = {"type": kind}
+    d.update((k, _integers(v, cls, k)) for k, v in (integers or {}).items())
+    d.update((k, _numbers(v, cls, k)) for k, v in (numbers or {}).items())
+    d.update((k, _numbers(v, cls, k)) for k, v in (optional or {}).items() if v is not None)
+    return d
+
+
 def _check(cls: str, d: Dict[str, Any]) -> None:
     """Runs the core's checks on one shape; rewrites the places
     ``shapes.shape.X`` to ``Cls.X``."""
@@ -156,7 +174,7 @@ class Point(Shape):
     type = "point"
 
     def __init__(self, at: Any):
-        super().__init__({"type": "point", "at": _numbers(at, "Point", "at")})
+        super().__init__(_object("Point", "point", numbers={"at": at}))
 
 
 class Line(Shape):
@@ -165,8 +183,7 @@ class Line(Shape):
     type = "line"
 
     def __init__(self, origin: Any, direction: Any):
-        n = "Line"
-        super().__init__({"type": "line", "origin": _numbers(origin, n, "origin"), "direction": _numbers(direction, n, "direction")})
+        super().__init__(_object("Line", "line", numbers={"origin": origin, "direction": direction}))
 
 
 class Segment(Shape):
@@ -175,8 +192,7 @@ class Segment(Shape):
     type = "segment"
 
     def __init__(self, start: Any, end: Any):
-        n = "Segment"
-        super().__init__({"type": "segment", "from": _numbers(start, n, "from"), "to": _numbers(end, n, "to")})
+        super().__init__(_object("Segment", "segment", numbers={"from": start, "to": end}))
 
 
 class Ray(Shape):
@@ -185,8 +201,7 @@ class Ray(Shape):
     type = "ray"
 
     def __init__(self, origin: Any, direction: Any):
-        n = "Ray"
-        super().__init__({"type": "ray", "origin": _numbers(origin, n, "origin"), "direction": _numbers(direction, n, "direction")})
+        super().__init__(_object("Ray", "ray", numbers={"origin": origin, "direction": direction}))
 
 
 class Plane(Shape):
@@ -195,8 +210,7 @@ class Plane(Shape):
     type = "plane"
 
     def __init__(self, origin: Any, normal: Any):
-        n = "Plane"
-        super().__init__({"type": "plane", "origin": _numbers(origin, n, "origin"), "normal": _numbers(normal, n, "normal")})
+        super().__init__(_object("Plane", "plane", numbers={"origin": origin, "normal": normal}))
 
 
 class BezierCurve(Shape):
@@ -205,11 +219,7 @@ class BezierCurve(Shape):
     type = "bezier_curve"
 
     def __init__(self, points: Any, weights: Any = None):
-        n = "BezierCurve"
-        d: Dict[str, Any] = {"type": "bezier_curve", "points": _numbers(points, n, "points")}
-        if weights is not None:
-            d["weights"] = _numbers(weights, n, "weights")
-        super().__init__(d)
+        super().__init__(_object("BezierCurve", "bezier_curve", numbers={"points": points}, optional={"weights": weights}))
 
     @property
     def points(self) -> np.ndarray:
@@ -227,11 +237,7 @@ class BezierSurface(Shape):
     type = "bezier_surface"
 
     def __init__(self, points: Any, weights: Any = None):
-        n = "BezierSurface"
-        d: Dict[str, Any] = {"type": "bezier_surface", "points": _numbers(points, n, "points")}
-        if weights is not None:
-            d["weights"] = _numbers(weights, n, "weights")
-        super().__init__(d)
+        super().__init__(_object("BezierSurface", "bezier_surface", numbers={"points": points}, optional={"weights": weights}))
 
     @property
     def points(self) -> np.ndarray:
@@ -249,16 +255,9 @@ class NurbsCurve(Shape):
     type = "nurbs_curve"
 
     def __init__(self, degree: int, knots: Any, points: Any, weights: Any = None):
-        n = "NurbsCurve"
-        d: Dict[str, Any] = {
-            "type": "nurbs_curve",
-            "degree": _integers(degree, n, "degree"),
-            "knots": _numbers(knots, n, "knots"),
-            "points": _numbers(points, n, "points"),
-        }
-        if weights is not None:
-            d["weights"] = _numbers(weights, n, "weights")
-        super().__init__(d)
+        super().__init__(
+            _object("NurbsCurve", "nurbs_curve", integers={"degree": degree}, numbers={"knots": knots, "points": points}, optional={"weights": weights})
+        )
 
 
 class NurbsSurface(Shape):
@@ -268,18 +267,15 @@ class NurbsSurface(Shape):
     type = "nurbs_surface"
 
     def __init__(self, degree_u: int, degree_v: int, knots_u: Any, knots_v: Any, points: Any, weights: Any = None):
-        n = "NurbsSurface"
-        d: Dict[str, Any] = {
-            "type": "nurbs_surface",
-            "degree_u": _integers(degree_u, n, "degree_u"),
-            "degree_v": _integers(degree_v, n, "degree_v"),
-            "knots_u": _numbers(knots_u, n, "knots_u"),
-            "knots_v": _numbers(knots_v, n, "knots_v"),
-            "points": _numbers(points, n, "points"),
-        }
-        if weights is not None:
-            d["weights"] = _numbers(weights, n, "weights")
-        super().__init__(d)
+        super().__init__(
+            _object(
+                "NurbsSurface",
+                "nurbs_surface",
+                integers={"degree_u": degree_u, "degree_v": degree_v},
+                numbers={"knots_u": knots_u, "knots_v": knots_v, "points": points},
+                optional={"weights": weights},
+            )
+        )
 
 
 class Sphere(Shape):
@@ -288,8 +284,7 @@ class Sphere(Shape):
     type = "sphere"
 
     def __init__(self, center: Any, radius: float):
-        n = "Sphere"
-        super().__init__({"type": "sphere", "center": _numbers(center, n, "center"), "radius": _numbers(radius, n, "radius")})
+        super().__init__(_object("Sphere", "sphere", numbers={"center": center, "radius": radius}))
 
 
 class Ellipsoid(Shape):
@@ -298,11 +293,7 @@ class Ellipsoid(Shape):
     type = "ellipsoid"
 
     def __init__(self, center: Any, radii: Any, axes: Any = None):
-        n = "Ellipsoid"
-        d: Dict[str, Any] = {"type": "ellipsoid", "center": _numbers(center, n, "center"), "radii": _numbers(radii, n, "radii")}
-        if axes is not None:
-            d["axes"] = _numbers(axes, n, "axes")
-        super().__init__(d)
+        super().__init__(_object("Ellipsoid", "ellipsoid", numbers={"center": center, "radii": radii}, optional={"axes": axes}))
 
 
 class Ball:

@@ -43,6 +43,20 @@ def _delayed_model(model: Model):
     return dask.delayed(model, pure=True)
 
 
+def _chunked(block, arrays, args: Tuple, width: Tuple, dtype):
+    """``block(*row_blocks, *args)`` for each row chunk of ``arrays`` (dask
+    arrays with the same row chunks), as one lazy dask array of shape (N,
+    *width)."""
+    import dask
+    import dask.array as da
+
+    parts = [
+        da.from_delayed(dask.delayed(block, pure=True)(*blocks, *args), shape=(n, *width), dtype=dtype)
+        for *blocks, n in zip(*(a.to_delayed().ravel() for a in arrays), arrays[0].chunks[0])
+    ]
+    return da.concatenate(parts, axis=0)
+
+
 def _closest_block(block: np.ndarray, model: Model, threads: int) -> np.ndarray:
     """(n, 4 + dim) float64: distance, face, u, v, point."""
     if block.shape[0] == 0:
@@ -51,15 +65,21 @@ def _closest_block(block: np.ndarray, model: Model, threads: int) -> np.ndarray:
     return np.column_stack([r.distance, r.face.astype(np.float64), r.param, r.point])
 
 
-def _rows(points, dim: int, name: str):
+def _float_array(a, name: str, shape: str, ndim: int, dim: int):
+    """Checks that ``a`` is a float64 dask array of ``ndim`` axes, the last
+    of length ``dim`` (``shape`` names them in the message)."""
     import dask.array as da
 
-    if not isinstance(points, da.Array):
-        raise ValueError(f"{name}: must be a dask array (got {type(points).__name__})")
-    if points.ndim != 2 or points.shape[1] != dim:
-        raise ValueError(f"{name}: expected shape (N, {dim}), got {points.shape}")
-    if points.dtype != np.float64:
-        raise ValueError(f"{name}: dtype {points.dtype}, expected float64 (use {name}.astype(numpy.float64))")
+    if not isinstance(a, da.Array):
+        raise ValueError(f"{name}: must be a dask array (got {type(a).__name__})")
+    if a.ndim != ndim or a.shape[-1] != dim:
+        raise ValueError(f"{name}: expected shape {shape}, got {a.shape}")
+    if a.dtype != np.float64:
+        raise ValueError(f"{name}: dtype {a.dtype}, expected float64 (use {name}.astype(numpy.float64))")
+
+
+def _rows(points, dim: int, name: str):
+    _float_array(points, name, f"(N, {dim})", 2, dim)
     # Whole rows per chunk.
     return points.rechunk({1: dim})
 
@@ -68,19 +88,10 @@ def closest_points(model: Model, points, threads: int = 1) -> Tuple:
     """Closest points of the dask array ``points`` (N, dim) to ``model``:
     lazy dask arrays (distance (N,), face (N,) int64, param (N, 2), point
     (N, dim)), chunked as ``points`` along N."""
-    import dask
-    import dask.array as da
-
     dim = model.dim
     pts = _rows(points, dim, "points")
     m = _delayed_model(model)
-    blocks = pts.to_delayed().ravel()
-    width = 4 + dim
-    parts = [
-        da.from_delayed(dask.delayed(_closest_block, pure=True)(b, m, threads), shape=(n, width), dtype=np.float64)
-        for b, n in zip(blocks, pts.chunks[0])
-    ]
-    out = da.concatenate(parts, axis=0)
+    out = _chunked(_closest_block, (pts,), (m, threads), (4 + dim,), np.float64)
     return out[:, 0], out[:, 1].astype(np.int64), out[:, 2:4], out[:, 4:]
 
 
@@ -112,17 +123,21 @@ def closest_points_dataframe(model: Model, df, columns: Sequence[str] = ("x", "y
     return dd.from_delayed(parts, meta=meta, divisions=df.divisions if df.known_divisions else None)
 
 
-def _balls(model: Model, centers, radii):
+def _radii(radii, rows):
+    """``radii`` (a number, or a dask array (N,)) chunked as the dask array
+    ``rows`` along N."""
     import dask.array as da
 
-    c = _rows(centers, model.dim, "centers")
     if np.isscalar(radii):
-        r = da.full((c.shape[0],), float(radii), chunks=(c.chunks[0],))  # type: ignore[arg-type]
-    else:
-        if not isinstance(radii, da.Array) or radii.ndim != 1 or radii.shape[0] != c.shape[0]:
-            raise ValueError(f"radii: expected a dask array of shape ({c.shape[0]},) or a number")
-        r = radii.astype(np.float64).rechunk((c.chunks[0],))
-    return c, r
+        return da.full((rows.shape[0],), float(radii), chunks=(rows.chunks[0],))  # type: ignore[arg-type]
+    if not isinstance(radii, da.Array) or radii.ndim != 1 or radii.shape[0] != rows.shape[0]:
+        raise ValueError(f"radii: expected a dask array of shape ({rows.shape[0]},) or a number")
+    return radii.astype(np.float64).rechunk((rows.chunks[0],))
+
+
+def _balls(model: Model, centers, radii):
+    c = _rows(centers, model.dim, "centers")
+    return c, _radii(radii, c)
 
 
 def _gap_block(c: np.ndarray, r: np.ndarray, model: Model, threads: int) -> np.ndarray:
@@ -141,32 +156,17 @@ def _touch_block(c: np.ndarray, r: np.ndarray, model: Model, threads: int) -> np
 def sphere_gaps(model: Model, centers, radii, threads: int = 1) -> Tuple:
     """Gaps of N balls (dask ``centers`` (N, dim), ``radii`` (N,) or a number):
     lazy (distance, signed_distance, face, point)."""
-    import dask
-    import dask.array as da
-
     c, r = _balls(model, centers, radii)
     m = _delayed_model(model)
-    width = 3 + model.dim
-    parts = [
-        da.from_delayed(dask.delayed(_gap_block, pure=True)(cb, rb, m, threads), shape=(n, width), dtype=np.float64)
-        for cb, rb, n in zip(c.to_delayed().ravel(), r.to_delayed().ravel(), c.chunks[0])
-    ]
-    out = da.concatenate(parts, axis=0)
+    out = _chunked(_gap_block, (c, r), (m, threads), (3 + model.dim,), np.float64)
     return out[:, 0], out[:, 1], out[:, 2].astype(np.int64), out[:, 3:]
 
 
 def sphere_touches(model: Model, centers, radii, threads: int = 1):
     """Contact tests of N balls: a lazy bool dask array (N,)."""
-    import dask
-    import dask.array as da
-
     c, r = _balls(model, centers, radii)
     m = _delayed_model(model)
-    parts = [
-        da.from_delayed(dask.delayed(_touch_block, pure=True)(cb, rb, m, threads), shape=(n,), dtype=bool)
-        for cb, rb, n in zip(c.to_delayed().ravel(), r.to_delayed().ravel(), c.chunks[0])
-    ]
-    return da.concatenate(parts, axis=0)
+    return _chunked(_touch_block, (c, r), (m, threads), (), bool)
 
 
 def _paired(a, b, dim: int, names: Tuple[str, str]):
@@ -190,18 +190,17 @@ def raycasts(model: Model, origins, directions, threads: int = 1) -> Tuple:
     """First hits of N rays (dask ``origins``, ``directions`` (N, dim)): lazy
     (hit, distance, face, param, point, normal, tangent), as
     :class:`bezclip.RayHits` without ``all``."""
-    import dask
-    import dask.array as da
-
     dim = model.dim
     o, d = _paired(origins, directions, dim, ("origins", "directions"))
     m = _delayed_model(model)
-    width = 6 + 2 * dim
-    parts = [
-        da.from_delayed(dask.delayed(_ray_block, pure=True)(ob, db, m, threads), shape=(n, width), dtype=np.float64)
-        for ob, db, n in zip(o.to_delayed().ravel(), d.to_delayed().ravel(), o.chunks[0])
-    ]
-    out = da.concatenate(parts, axis=0)
+    out = _chunked(_ray_block, (o, d), (m, threads), (6 + 2 * dim,), np.float64)
+    return (*_hit_columns(out, dim), out[:, 5 + 2 * dim].astype(bool))
+
+
+def _hit_columns(out, dim: int) -> Tuple:
+    """The leading columns of a ray or contact block: hit, distance or time,
+    face, param and two dim-wide vectors (point and normal, or point and
+    center)."""
     return (
         out[:, 0].astype(bool),
         out[:, 1],
@@ -209,7 +208,6 @@ def raycasts(model: Model, origins, directions, threads: int = 1) -> Tuple:
         out[:, 3:5],
         out[:, 5 : 5 + dim],
         out[:, 5 + dim : 5 + 2 * dim],
-        out[:, 5 + 2 * dim].astype(bool),
     )
 
 
@@ -218,16 +216,7 @@ def _contact_columns(c, dim: int) -> np.ndarray:
 
 
 def _contacts_out(out, dim: int) -> Tuple:
-    return (
-        out[:, 0].astype(bool),
-        out[:, 1],
-        out[:, 2].astype(np.int64),
-        out[:, 3:5],
-        out[:, 5 : 5 + dim],
-        out[:, 5 + dim : 5 + 2 * dim],
-        out[:, 5 + 2 * dim : 5 + 3 * dim],
-        out[:, 5 + 3 * dim],
-    )
+    return (*_hit_columns(out, dim), out[:, 5 + 2 * dim : 5 + 3 * dim], out[:, 5 + 3 * dim])
 
 
 def _parabola_block(s: np.ndarray, v: np.ndarray, r: np.ndarray, model: Model, duration: float, gravity, threads: int) -> np.ndarray:
@@ -242,19 +231,11 @@ def first_contacts_parabolas(model: Model, starts, velocities, radii, duration: 
     """First contacts of N thrown balls (dask ``starts``, ``velocities`` (N,
     dim), ``radii`` (N,) or a number), as :meth:`bezclip.Model.first_contacts_parabolas`:
     lazy (hit, time, face, param, point, center, normal, clearance)."""
-    import dask
-    import dask.array as da
-
     dim = model.dim
     s, v = _paired(starts, velocities, dim, ("starts", "velocities"))
     _, r = _balls(model, s, radii)
     m = _delayed_model(model)
-    width = 6 + 3 * dim
-    parts = [
-        da.from_delayed(dask.delayed(_parabola_block, pure=True)(sb, vb, rb, m, duration, gravity, threads), shape=(n, width), dtype=np.float64)
-        for sb, vb, rb, n in zip(s.to_delayed().ravel(), v.to_delayed().ravel(), r.to_delayed().ravel(), s.chunks[0])
-    ]
-    return _contacts_out(da.concatenate(parts, axis=0), dim)
+    return _contacts_out(_chunked(_parabola_block, (s, v, r), (m, duration, gravity, threads), (6 + 3 * dim,), np.float64), dim)
 
 
 def _paths_block(p: np.ndarray, r: np.ndarray, model: Model, threads: int) -> np.ndarray:
@@ -268,27 +249,9 @@ def first_contacts(model: Model, paths, radii, threads: int = 1) -> Tuple:
     dim), ``radii`` (N,) or a number), as :meth:`bezclip.Model.first_contacts`
     (polynomial paths): lazy (hit, time, face, param, point, center, normal,
     clearance)."""
-    import dask
-    import dask.array as da
-
     dim = model.dim
-    if not isinstance(paths, da.Array):
-        raise ValueError(f"paths: must be a dask array (got {type(paths).__name__})")
-    if paths.ndim != 3 or paths.shape[2] != dim:
-        raise ValueError(f"paths: expected shape (N, K, {dim}), got {paths.shape}")
-    if paths.dtype != np.float64:
-        raise ValueError(f"paths: dtype {paths.dtype}, expected float64 (use paths.astype(numpy.float64))")
+    _float_array(paths, "paths", f"(N, K, {dim})", 3, dim)
     p = paths.rechunk({1: paths.shape[1], 2: dim})
-    if np.isscalar(radii):
-        r = da.full((p.shape[0],), float(radii), chunks=(p.chunks[0],))  # type: ignore[arg-type]
-    else:
-        if not isinstance(radii, da.Array) or radii.ndim != 1 or radii.shape[0] != p.shape[0]:
-            raise ValueError(f"radii: expected a dask array of shape ({p.shape[0]},) or a number")
-        r = radii.astype(np.float64).rechunk((p.chunks[0],))
+    r = _radii(radii, p)
     m = _delayed_model(model)
-    width = 6 + 3 * dim
-    parts = [
-        da.from_delayed(dask.delayed(_paths_block, pure=True)(pb, rb, m, threads), shape=(n, width), dtype=np.float64)
-        for pb, rb, n in zip(p.to_delayed().ravel(), r.to_delayed().ravel(), p.chunks[0])
-    ]
-    return _contacts_out(da.concatenate(parts, axis=0), dim)
+    return _contacts_out(_chunked(_paths_block, (p, r), (m, threads), (6 + 3 * dim,), np.float64), dim)

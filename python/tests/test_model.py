@@ -1,9 +1,6 @@
 """Batch calls: against independent references, equal to one-at-a-time
 calls, bad arrays refused, the GIL released."""
 
-import threading
-import time
-
 import numpy as np
 import pytest
 
@@ -124,27 +121,9 @@ def test_bad_models():
         bezclip.Model([bezclip.teapot().surfaces()[0], Sphere([0, 0, 0], 1)])
 
 
-def test_the_gil_is_released_during_a_batch(teapot):
+def test_the_gil_is_released_during_a_batch(teapot, gil_probe):
     pts, *_ = bezclip.noisy_points(teapot.faces, 6000, sigma=0.05, seed=11)
-    window = {}
-
-    def work():
-        window["t0"] = time.perf_counter()
-        teapot.closest_points(pts, threads=1)
-        window["t1"] = time.perf_counter()
-
-    worker = threading.Thread(target=work)
-    ticks = []
-    worker.start()
-    while worker.is_alive():
-        ticks.append(time.perf_counter())
-        time.sleep(0.001)
-    worker.join()
-    t0, t1 = window["t0"], window["t1"]
-    assert t1 - t0 > 0.05, "the batch is long enough to tell"
-    middle = [t for t in ticks if t0 + 0.25 * (t1 - t0) < t < t0 + 0.75 * (t1 - t0)]
-    # With the GIL held, this thread could not run at all inside the call.
-    assert len(middle) >= 5, (len(middle), t1 - t0)
+    gil_probe(lambda: teapot.closest_points(pts, threads=1))
 
 
 def test_models_pickle(teapot):

@@ -3,9 +3,6 @@ against closed forms (a ray against an exact rational sphere patch, a ball
 falling onto a plane patch, a parabola against a plane, metaballs), equal to
 the one-at-a-time calls, bad arrays refused, the GIL released."""
 
-import threading
-import time
-
 import numpy as np
 import pytest
 
@@ -319,37 +316,15 @@ def test_mesh_models_refuse_point_queries():
 # ---------------------------------------------------------------- GIL
 
 
-def _gil_probe(work):
-    window = {}
-
-    def run():
-        window["t0"] = time.perf_counter()
-        work()
-        window["t1"] = time.perf_counter()
-
-    worker = threading.Thread(target=run)
-    ticks = []
-    worker.start()
-    while worker.is_alive():
-        ticks.append(time.perf_counter())
-        time.sleep(0.001)
-    worker.join()
-    t0, t1 = window["t0"], window["t1"]
-    assert t1 - t0 > 0.05, "the batch is long enough to tell"
-    middle = [t for t in ticks if t0 + 0.25 * (t1 - t0) < t < t0 + 0.75 * (t1 - t0)]
-    # With the GIL held, this thread could not run at all inside the call.
-    assert len(middle) >= 5, (len(middle), t1 - t0)
-
-
-def test_the_gil_is_released_during_ray_and_contact_batches():
+def test_the_gil_is_released_during_ray_and_contact_batches(gil_probe):
     teapot = bezclip.Model(bezclip.teapot())
     rng = np.random.default_rng(12)
     o = rng.uniform(-4, 4, (20000, 3)) + np.array([0.0, 0.0, 8.0])
     d = np.array([0.0, 0.0, 1.5]) - o
-    _gil_probe(lambda: teapot.raycasts(o, d, threads=1))
+    gil_probe(lambda: teapot.raycasts(o, d, threads=1))
     # Dropped onto the lid and the body (hits, a few ms each).
     starts = np.column_stack([rng.uniform(-1.0, 1.0, (60, 2)), np.full(60, 6.0)])
-    _gil_probe(lambda: teapot.first_contacts_parabolas(starts, np.zeros((60, 3)), 0.2, duration=1.5, threads=1))
+    gil_probe(lambda: teapot.first_contacts_parabolas(starts, np.zeros((60, 3)), 0.2, duration=1.5, threads=1))
 
 
 # ---------------------------------------------------------------- curves in the plane

@@ -112,6 +112,38 @@ fn points_slice<'a>(arr: &'a PyReadonlyArray2<'_, f64>, name: &str, dim: usize) 
     Ok(s)
 }
 
+/// Two float64 (N, dim) arrays that go row by row together (origins and
+/// directions, starts and velocities), each checked as `points_slice` does,
+/// the second's N matched to the first's. Returns both slices and N.
+fn paired_points<'a>(
+    (a, a_name): (&'a PyReadonlyArray2<'_, f64>, &str),
+    (b, b_name): (&'a PyReadonlyArray2<'_, f64>, &str),
+    dim: usize,
+) -> PyResult<(&'a [f64], &'a [f64], usize)> {
+    let sa = points_slice(a, a_name, dim)?;
+    let sb = points_slice(b, b_name, dim)?;
+    let n = sa.len() / dim;
+    if sb.len() != sa.len() {
+        return Err(PyValueError::new_err(format!(
+            "{b_name}: expected shape ({n}, {dim}) to match {a_name}, got ({}, {dim})",
+            sb.len() / dim
+        )));
+    }
+    Ok((sa, sb, n))
+}
+
+/// N solid balls: `centers` (N, dim) checked as `points_slice` does and
+/// `radii` (N,) as `radii_slice` does. Returns both slices and N.
+fn balls_slices<'a>(
+    centers: &'a PyReadonlyArray2<'_, f64>,
+    radii: &'a PyReadonlyArray1<'_, f64>,
+    dim: usize,
+) -> PyResult<(&'a [f64], &'a [f64], usize)> {
+    let c = points_slice(centers, "centers", dim)?;
+    let n = c.len() / dim;
+    Ok((c, radii_slice(radii, n)?, n))
+}
+
 /// A float64 (N,) array of radii, checked: C-contiguous, length n, finite
 /// and > 0.
 fn radii_slice<'a>(arr: &'a PyReadonlyArray1<'_, f64>, n: usize) -> PyResult<&'a [f64]> {
@@ -337,15 +369,7 @@ impl PyModel {
         threads: usize,
     ) -> PyResult<RaysOut<'py>> {
         let dim = self.model.dim();
-        let o = points_slice(&origins, "origins", dim)?;
-        let d = points_slice(&directions, "directions", dim)?;
-        let n = o.len() / dim;
-        if d.len() != o.len() {
-            return Err(PyValueError::new_err(format!(
-                "directions: expected shape ({n}, {dim}) to match origins, got ({}, {dim})",
-                d.len() / dim
-            )));
-        }
+        let (o, d, n) = paired_points((&origins, "origins"), (&directions, "directions"), dim)?;
         nonzero_rows(d, "directions", dim)?;
         let opts = QueryOptions::with_tolerance(self.tolerance);
         let model = &self.model;
@@ -429,15 +453,7 @@ impl PyModel {
         threads: usize,
     ) -> PyResult<ContactArrays<'py>> {
         let dim = self.model.dim();
-        let s = points_slice(&starts, "starts", dim)?;
-        let v = points_slice(&velocities, "velocities", dim)?;
-        let n = s.len() / dim;
-        if v.len() != s.len() {
-            return Err(PyValueError::new_err(format!(
-                "velocities: expected shape ({n}, {dim}) to match starts, got ({}, {dim})",
-                v.len() / dim
-            )));
-        }
+        let (s, v, n) = paired_points((&starts, "starts"), (&velocities, "velocities"), dim)?;
         let g = vector(&gravity, "gravity", dim)?;
         if !(duration.is_finite() && duration > 0.0) {
             return Err(PyValueError::new_err(format!("duration: must be finite and > 0 (got {duration})")));
@@ -488,9 +504,7 @@ impl PyModel {
         threads: usize,
     ) -> PyResult<Bound<'py, PyArray1<bool>>> {
         let dim = self.model.dim();
-        let c = points_slice(&centers, "centers", dim)?;
-        let n = c.len() / dim;
-        let r = radii_slice(&radii, n)?;
+        let (c, r, n) = balls_slices(&centers, &radii, dim)?;
         let opts = QueryOptions::with_tolerance(self.tolerance);
         let model = &self.model;
         let res = py
@@ -510,9 +524,7 @@ impl PyModel {
         threads: usize,
     ) -> PyResult<GapArrays<'py>> {
         let dim = self.model.dim();
-        let c = points_slice(&centers, "centers", dim)?;
-        let n = c.len() / dim;
-        let r = radii_slice(&radii, n)?;
+        let (c, r, n) = balls_slices(&centers, &radii, dim)?;
         let opts = QueryOptions::with_tolerance(self.tolerance);
         let model = &self.model;
         let res: Vec<ModelSphereGap> = py
