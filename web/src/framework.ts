@@ -40,6 +40,11 @@ export interface View extends ViewInfo {
 export const fmt = (x: number | undefined, digits = 6): string =>
   x === undefined || x === null ? '—' : Number.isInteger(x) ? String(x) : x.toPrecision(digits);
 export const fmtPt = (p: Vec | undefined): string => (p ? `(${p.map((c) => fmt(c, 5)).join(', ')})` : '—');
+/** The count of an answer's intersection curves and, if any, each one's points and closedness. */
+export const fmtCurves = (curves: { xyz: unknown[]; closed: boolean }[] | undefined): string => {
+  const cs = curves ?? [];
+  return `${cs.length}${cs.length ? ` (${cs.map((k) => `${k.xyz.length} pts${k.closed ? ', closed' : ''}`).join('; ')})` : ''}`;
+};
 
 /** The base of every view: a scene document, its queries, the panel. */
 export abstract class BaseView implements View {
@@ -184,6 +189,19 @@ export abstract class BaseView implements View {
     wrap.append(span, input);
     el.append(wrap);
     return input;
+  }
+
+  /** A radius slider per ball of metaballs `name` (R0, R1, …, from 0.2 to maxRadius), then its threshold. */
+  protected metaballSliders(el: HTMLElement, name: string, maxRadius: number): void {
+    const m = () => this.doc.shapes[name] as unknown as { balls: { radius: number }[]; threshold?: number };
+    m().balls.forEach((b, i) =>
+      this.slider(el, `R${i}`, 0.2, maxRadius, 0.01, b.radius, (v) => {
+        m().balls[i].radius = v;
+      }),
+    );
+    this.slider(el, 'threshold', 0.05, 1.5, 0.01, m().threshold ?? 0.5, (v) => {
+      m().threshold = v;
+    });
   }
 
   /** One slider per weight of curve `name` (weights default to 1). */

@@ -4,6 +4,7 @@
 // Nothing geometric is computed here beyond placing what the core gave.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
+import type { Doc } from './core';
 
 /** A thing dragged in 3D: its position in the document, its look. */
 export interface Handle3 {
@@ -224,6 +225,31 @@ export function dot(p: number[], radius: number, color: number, opacity = 1): TH
   const m = new THREE.Mesh(new THREE.SphereGeometry(radius, 16, 8), new THREE.MeshBasicMaterial({ color, transparent: opacity < 1, opacity, depthWrite: opacity >= 1 }));
   m.position.copy(v3(p));
   return m;
+}
+
+/** A handle for a field of a shape holding a point (`center`, `at`). */
+function fieldHandle(doc: () => Doc, name: string, field: string, size: () => number, color: number, opacity: number): Handle3 {
+  const shape = () => doc().shapes[name] as unknown as Record<string, number[]>;
+  return {
+    name: `${name}.${field}`,
+    get: () => shape()[field],
+    set: (p) => {
+      shape()[field] = p;
+    },
+    size,
+    color,
+    opacity,
+  };
+}
+
+/** The center handle of sphere `name`, drawn as the ball itself (see-through). */
+export function ballHandle(doc: () => Doc, name: string, color: number, opacity: number): Handle3 {
+  return fieldHandle(doc, name, 'center', () => (doc().shapes[name] as unknown as { radius: number }).radius, color, opacity);
+}
+
+/** The handle of point `name` (its `at`). */
+export function pointHandle3(doc: () => Doc, name: string, size: number, color = 0xe07000): Handle3 {
+  return fieldHandle(doc, name, 'at', () => size, color, 1);
 }
 
 /** Handles for the control points of a surface's `points` net. */

@@ -38,14 +38,7 @@ export class Fig5MetaballsView extends BaseView {
   }
 
   protected buildControls(el: HTMLElement): void {
-    this.balls().balls.forEach((b, i) =>
-      this.slider(el, `R${i}`, 0.2, 3, 0.01, b.radius, (v) => {
-        this.balls().balls[i].radius = v;
-      }),
-    );
-    this.slider(el, 'threshold', 0.05, 1.5, 0.01, this.balls().threshold ?? 0.5, (v) => {
-      this.balls().threshold = v;
-    });
+    this.metaballSliders(el, 'blobs', 3);
     this.weightSliders(el, 'cubic');
   }
 

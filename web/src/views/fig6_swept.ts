@@ -5,8 +5,8 @@
 // `sphere` placed at the core's P(s)) with its intersection curves on the patch.
 import * as THREE from 'three';
 import { core, Doc, Output } from '../core';
-import { fmt, fmtPt, Row } from '../framework';
-import { dot, Handle3, line, netHandles, points, polygonHandles, surfaceMesh, tube } from '../stage3d';
+import { fmt, fmtCurves, fmtPt, Row } from '../framework';
+import { dot, Handle3, line, netHandles, points, polygonHandles } from '../stage3d';
 import { Base3DView } from './base3d';
 import scene from '../scenes/fig6_swept.json';
 
@@ -89,7 +89,7 @@ export class Fig6SweptView extends Base3DView {
 
   protected draw(): void {
     const s = this.stage3;
-    s.cache('patch', JSON.stringify(this.doc.shapes.patch), () => surfaceMesh(core.sampleSurface(this.doc, 'patch', 32), 32, 0x8fb3d9));
+    this.drawSurface('patch');
     s.syncHandles();
     s.clearDynamic();
     const r = this.sweep().radius;
@@ -106,7 +106,7 @@ export class Fig6SweptView extends Base3DView {
     const ball = this.doc.shapes.ball as unknown as Ball | undefined;
     if (ball) {
       s.dynamic.add(dot(ball.center, ball.radius, 0x7a4fc2, 0.25));
-      for (const c of this.result('ball-curves')?.curves ?? []) s.dynamic.add(tube(c.xyz, c.closed, 0x7a1fa2));
+      this.drawCurves('ball-curves', 0x7a1fa2);
     }
     if (hit?.hit) {
       const c = hit.center as number[];
@@ -136,7 +136,7 @@ export class Fig6SweptView extends Base3DView {
     if (bc) {
       const curves = bc.curves ?? [];
       rows.push([`ball at s = ${fmt(this.time(), 4)}`, fmtPt((this.doc.shapes.ball as unknown as Ball).center)]);
-      rows.push(['  its intersection curves', `${curves.length}${curves.length ? ` (${curves.map((k) => `${k.xyz.length} pts${k.closed ? ', closed' : ''}`).join('; ')})` : ''}`]);
+      rows.push(['  its intersection curves', fmtCurves(curves)]);
     }
     return rows;
   }

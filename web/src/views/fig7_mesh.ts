@@ -1,9 +1,9 @@
 // Figure 7, right: a triangle-mesh hemisphere against a rational bicubic
 // patch: the intersection (`intersect` of a surface and a mesh) traced on
 // the exact patch, the quick test and the gap.
-import { core, Doc, Output } from '../core';
+import { Doc, Output } from '../core';
 import { fmt, fmtPt, Row } from '../framework';
-import { Handle3, netHandles, surfaceMesh, triangleMesh, tube } from '../stage3d';
+import { Handle3, netHandles, triangleMesh } from '../stage3d';
 import { Base3DView } from './base3d';
 import scene from '../scenes/fig7_mesh.json';
 
@@ -49,21 +49,17 @@ export class Fig7MeshView extends Base3DView {
 
   protected draw(): void {
     const s = this.stage3;
-    s.cache('patch', JSON.stringify(this.doc.shapes.patch), () => surfaceMesh(core.sampleSurface(this.doc, 'patch', 32), 32, 0x8fb3d9));
+    this.drawSurface('patch');
     s.cache('mesh', JSON.stringify(this.mesh()), () => triangleMesh(this.mesh().vertices, this.mesh().triangles, 0xd9c27a, 0.55));
     s.syncHandles();
     s.clearDynamic();
-    for (const c of this.result('cut')?.curves ?? []) s.dynamic.add(tube(c.xyz, c.closed, 0xcc2222));
+    this.drawCurves('cut');
     s.render();
   }
 
   protected rows(_out: Output): Row[] {
-    const c = this.result('cut');
-    const curves = c?.curves ?? [];
-    const rows: Row[] = [
-      ['intersects', c ? String(c.intersects) : '—'],
-      ['intersection curves', `${curves.length}${curves.length ? ` (${curves.map((k) => `${k.xyz.length} pts${k.closed ? ', closed' : ''}`).join('; ')})` : ''}`],
-    ];
+    const curves = this.result('cut')?.curves ?? [];
+    const rows: Row[] = this.intersectionRows('cut');
     if (curves[0]?.uv.length) rows.push(['first curve starts at (u, v)', fmtPt(curves[0].uv[0])]);
     rows.push(['quick test', String(this.result('quick')?.maybe ?? '—')]);
     const g = this.result('gap');

@@ -49,7 +49,7 @@ export class Fig7PatchesView extends Base3DView {
 
   protected draw(): void {
     const s = this.stage3;
-    s.cache('patch', JSON.stringify(this.doc.shapes.patch), () => surfaceMesh(core.sampleSurface(this.doc, 'patch', 32), 32, 0x8fb3d9));
+    this.drawSurface('patch');
     QUADS.forEach((q, i) => s.cache(q, JSON.stringify(this.doc.shapes[q]), () => surfaceMesh(core.sampleSurface(this.doc, q, 16), 16, COLORS[i])));
     s.syncHandles();
     s.clearDynamic();

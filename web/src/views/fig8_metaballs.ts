@@ -10,7 +10,7 @@ import * as THREE from 'three';
 import { MarchingCubes } from 'three/examples/jsm/objects/MarchingCubes.js';
 import { core, Doc, Output } from '../core';
 import { fmt, fmtPt, Row } from '../framework';
-import { Handle3, netHandles, surfaceMesh, tube, dot } from '../stage3d';
+import { dot, Handle3, netHandles } from '../stage3d';
 import { Base3DView } from './base3d';
 import scene from '../scenes/fig8_metaballs.json';
 
@@ -91,14 +91,7 @@ export class Fig8MetaballsView extends Base3DView {
   }
 
   protected buildControls(el: HTMLElement): void {
-    this.balls().balls.forEach((b, i) =>
-      this.slider(el, `R${i}`, 0.2, 2, 0.01, b.radius, (v) => {
-        this.balls().balls[i].radius = v;
-      }),
-    );
-    this.slider(el, 'threshold', 0.05, 1.5, 0.01, this.balls().threshold ?? 0.5, (v) => {
-      this.balls().threshold = v;
-    });
+    this.metaballSliders(el, 'blobs', 2);
   }
 
   /** The marching-cubes mesh of the core's field samples. */
@@ -191,11 +184,11 @@ export class Fig8MetaballsView extends Base3DView {
 
   protected draw(): void {
     const s = this.stage3;
-    s.cache('patch', JSON.stringify(this.doc.shapes.patch), () => surfaceMesh(core.sampleSurface(this.doc, 'patch', 32), 32, 0x8fb3d9));
+    this.drawSurface('patch');
     this.marchingCubes();
     s.syncHandles();
     s.clearDynamic();
-    for (const c of this.result('cut')?.curves ?? []) s.dynamic.add(tube(c.xyz, c.closed, 0xcc2222));
+    this.drawCurves('cut');
     const g = this.result('gap');
     if (g?.closest) s.dynamic.add(dot(g.closest.a.point, 0.04, 0x111111));
     s.render();
@@ -205,11 +198,8 @@ export class Fig8MetaballsView extends Base3DView {
   }
 
   protected rows(_out: Output): Row[] {
-    const c = this.result('cut');
-    const curves = c?.curves ?? [];
     const rows: Row[] = [
-      ['intersects', c ? String(c.intersects) : '—'],
-      ['intersection curves', `${curves.length}${curves.length ? ` (${curves.map((k) => `${k.xyz.length} pts${k.closed ? ', closed' : ''}`).join('; ')})` : ''}`],
+      ...this.intersectionRows('cut'),
       ['quick test', String(this.result('quick')?.maybe ?? '—')],
     ];
     const g = this.result('gap');

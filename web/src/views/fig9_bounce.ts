@@ -6,7 +6,7 @@
 import * as THREE from 'three';
 import { Bounces, core, Doc, Output } from '../core';
 import { fmt, fmtPt, Row } from '../framework';
-import { dot, Handle3, netHandles, surfaceMesh, v3 } from '../stage3d';
+import { dot, Handle3, netHandles, v3 } from '../stage3d';
 import { Base3DView } from './base3d';
 import scene from '../scenes/fig9_bounce.json';
 
@@ -132,7 +132,7 @@ export class Fig9BounceView extends Base3DView {
     const s = this.stage3;
     cancelAnimationFrame(this.raf);
     this.anim = { playing: false, t: 0, ball: null, frames: 0 };
-    s.cache('bump', JSON.stringify(this.doc.shapes.bump), () => surfaceMesh(core.sampleSurface(this.doc, 'bump', 32), 32, 0x8fb3d9));
+    this.drawSurface('bump');
     const floor = this.doc.shapes.floor as unknown as Plane;
     s.cache('floor', JSON.stringify(floor), () => {
       const m = new THREE.Mesh(new THREE.PlaneGeometry(16, 16), new THREE.MeshStandardMaterial({ color: 0xc8c8b8, side: THREE.DoubleSide, transparent: true, opacity: 0.6 }));

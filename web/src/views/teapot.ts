@@ -4,7 +4,7 @@
 // every patch.
 import { core, Doc, Output, Result } from '../core';
 import { fmt, fmtPt, Row } from '../framework';
-import { dot, Handle3, line, surfaceMesh, tube } from '../stage3d';
+import { ballHandle, dot, Handle3, line, pointHandle3, surfaceMesh } from '../stage3d';
 import { Base3DView } from './base3d';
 import teapot from '../../../fixtures/teapot/teapot.json';
 
@@ -43,28 +43,7 @@ export class TeapotView extends Base3DView {
   }
 
   protected handles(): Handle3[] {
-    return [
-      {
-        name: 'ball.center',
-        get: () => (this.doc.shapes.ball as unknown as Ball).center,
-        set: (p) => {
-          (this.doc.shapes.ball as unknown as Ball).center = p;
-        },
-        size: () => (this.doc.shapes.ball as unknown as Ball).radius,
-        color: 0x3a9a6a,
-        opacity: 0.4,
-      },
-      {
-        name: 'q.at',
-        get: () => (this.doc.shapes.q as unknown as { at: number[] }).at,
-        set: (p) => {
-          (this.doc.shapes.q as unknown as { at: number[] }).at = p;
-        },
-        size: () => 0.08,
-        color: 0xe07000,
-        opacity: 1,
-      },
-    ];
+    return [ballHandle(() => this.doc, 'ball', 0x3a9a6a, 0.4), pointHandle3(() => this.doc, 'q', 0.08)];
   }
 
   protected buildControls(el: HTMLElement): void {
@@ -97,7 +76,7 @@ export class TeapotView extends Base3DView {
     });
     s.syncHandles();
     s.clearDynamic();
-    for (const n of names) for (const c of this.result(`cut-${n}`)?.curves ?? []) s.dynamic.add(tube(c.xyz, c.closed, 0xcc2222, 0.02));
+    for (const n of names) this.drawCurves(`cut-${n}`, 0xcc2222, 0.02);
     const best = this.nearest();
     if (best?.closest) {
       s.dynamic.add(line([best.closest.a.point, best.closest.b.point], 0x111111));
