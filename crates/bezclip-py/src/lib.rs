@@ -23,7 +23,7 @@ use bezclip::curve::{Curve, RationalBezierCurve};
 use bezclip::document::{self, clearance};
 use bezclip::math::Vec3;
 use bezclip::motion;
-use bezclip::query::QueryOptions;
+use bezclip::query::{QueryError, QueryOptions};
 use bezclip::shape::{Ray, Sphere, SweptSphere};
 
 /// The problem lines of a refused document as one `ValueError`.
@@ -503,13 +503,7 @@ impl PyModel {
         radii: PyReadonlyArray1<'py, f64>,
         threads: usize,
     ) -> PyResult<Bound<'py, PyArray1<bool>>> {
-        let dim = self.model.dim();
-        let (c, r, n) = balls_slices(&centers, &radii, dim)?;
-        let opts = QueryOptions::with_tolerance(self.tolerance);
-        let model = &self.model;
-        let res = py
-            .allow_threads(|| map_items(n, threads, |i| model.sphere_touches(&Sphere { center: point_at(c, i, dim), radius: r[i] }, &opts)))
-            .map_err(batch_error)?;
+        let res = self.map_balls(py, &centers, &radii, threads, Model::sphere_touches)?;
         Ok(PyArray1::from_vec(py, res))
     }
 
@@ -524,17 +518,37 @@ impl PyModel {
         threads: usize,
     ) -> PyResult<GapArrays<'py>> {
         let dim = self.model.dim();
-        let (c, r, n) = balls_slices(&centers, &radii, dim)?;
-        let opts = QueryOptions::with_tolerance(self.tolerance);
-        let model = &self.model;
-        let res: Vec<ModelSphereGap> = py
-            .allow_threads(|| map_items(n, threads, |i| model.sphere_gap(&Sphere { center: point_at(c, i, dim), radius: r[i] }, &opts)))
-            .map_err(batch_error)?;
+        let res: Vec<ModelSphereGap> = self.map_balls(py, &centers, &radii, threads, Model::sphere_gap)?;
+        let n = res.len();
         let dist: Vec<f64> = res.iter().map(|g| g.distance).collect();
         let signed: Vec<f64> = res.iter().map(|g| g.signed_distance).collect();
         let face: Vec<i64> = res.iter().map(|g| g.face as i64).collect();
         let xyz: Vec<f64> = res.iter().flat_map(|g| g.point[..dim].to_vec()).collect();
         Ok((PyArray1::from_vec(py, dist), PyArray1::from_vec(py, signed), PyArray1::from_vec(py, face), matrix(py, xyz, n, dim)?))
+    }
+}
+
+impl PyModel {
+    /// `query` on each of N solid balls (`centers` (N, dim), `radii` (N,),
+    /// checked as `balls_slices` does), with the GIL released.
+    fn map_balls<T, F>(
+        &self,
+        py: Python<'_>,
+        centers: &PyReadonlyArray2<'_, f64>,
+        radii: &PyReadonlyArray1<'_, f64>,
+        threads: usize,
+        query: F,
+    ) -> PyResult<Vec<T>>
+    where
+        T: Send + Clone + Default,
+        F: Fn(&Model, &Sphere, &QueryOptions) -> Result<T, QueryError> + Sync,
+    {
+        let dim = self.model.dim();
+        let (c, r, n) = balls_slices(centers, radii, dim)?;
+        let opts = QueryOptions::with_tolerance(self.tolerance);
+        let model = &self.model;
+        py.allow_threads(|| map_items(n, threads, |i| query(model, &Sphere { center: point_at(c, i, dim), radius: r[i] }, &opts)))
+            .map_err(batch_error)
     }
 }
 
