@@ -30,7 +30,7 @@
 //! Halving s until ρ <= tol/4 costs about log2(size/tol) levels near a
 //! contact, each forming sphere tests of ever smaller parts. Where the
 //! target's distance kernel is a certified global minimum
-//! ([`SweepTarget::certified_distance`]), an interval with live parts is
+//! (`SweepTarget::certified_distance`), an interval with live parts is
 //! first walked from its start a instead (Mirtich's conservative
 //! advancement, here on the exact gap): with g = dist(C(a), live) - r,
 //! every C(s) within g - tol/2 of C(a) has a true gap >= -tol/2 (the
@@ -40,9 +40,9 @@
 //! about C(a) (its control points do: the hull holds the sub-path). It
 //! stops at a hit (g <= tol: every earlier s was proven clear), at b (the
 //! interval is clear), or when a step removes less than
-//! [`ADVANCE_MIN_GAIN`] of the gap (a grazing approach, where the gap
+//! `ADVANCE_MIN_GAIN` of the gap (a grazing approach, where the gap
 //! shrinks slowly): the rest \[a', b\] is then split as before, and its
-//! halves walk again only [`RE_WALK_LEVELS`] levels further down. Every step is a proof, so a thin wall is
+//! halves walk again only `RE_WALK_LEVELS` levels further down. Every step is a proof, so a thin wall is
 //! never stepped over; a head-on approach reaches the tolerance in a few
 //! steps instead of some thirty halvings.
 //!
