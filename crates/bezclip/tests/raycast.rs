@@ -633,3 +633,89 @@ fn random_rational_bicubics_against_a_tessellation_polished_by_newton() {
     }
     assert!(compared > 200 && hits > 100, "{compared} rays, {hits} hits");
 }
+
+/// The triangle (0, 0, 0), (2, 0, 0), (0, 2, 0) in z = 0.
+fn flat_triangle() -> Shape {
+    Shape::TriangleMesh(TriangleMesh { vertices: vec![[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 2.0, 0.0]], triangles: vec![[0, 1, 2]] })
+}
+
+#[test]
+fn a_ray_in_the_plane_of_a_triangle_hits_where_it_enters_it_regression_coplanar_skipped() {
+    // Before the fix every ray in the plane was skipped (det = 0).
+    let tri = flat_triangle();
+    let s2 = std::f64::consts::SQRT_2;
+    // (origin, direction, expected first distance or None), by hand.
+    let cases: [([f64; 3], [f64; 3], Option<f64>); 11] = [
+        // Across: enters on edge x = 0 at (0, 0.5), one unit along.
+        ([-1.0, 0.5, 0.0], [1.0, 0.0, 0.0], Some(1.0)),
+        // Along edge AB from outside: enters at the vertex A.
+        ([-1.0, 0.0, 0.0], [3.0, 0.0, 0.0], Some(1.0)),
+        // Along edge BC (x + y = 2) from beyond B.
+        ([3.0, -1.0, 0.0], [-1.0, 1.0, 0.0], Some(s2)),
+        // Through the vertex C only (x - y = -2 touches the triangle at C).
+        ([-1.0, 1.0, 0.0], [1.0, 1.0, 0.0], Some(s2)),
+        // Within half a tolerance of C, outside: grazes it.
+        ([-1.0, 2.0 + 0.5 * TOL, 0.0], [1.0, 0.0, 0.0], Some(1.0)),
+        // Half a tolerance above the plane, across.
+        ([-1.0, 0.5, 0.5 * TOL], [1.0, 0.0, 0.0], Some(1.0)),
+        // From inside the triangle: at once.
+        ([0.5, 0.5, 0.0], [1.0, 0.0, 0.0], Some(0.0)),
+        // Tilted by 1e-12 (the height changes by 2e-12 across: coplanar).
+        ([-1.0, 0.5, 0.0], [1.0, 0.0, 1e-12], Some(1.0)),
+        // In the plane, passing C by 1e-6; and far away; and pointing away.
+        ([-1.0, 2.0 + 1e-6, 0.0], [1.0, 0.0, 0.0], None),
+        ([-1.0, 3.0, 0.0], [1.0, -0.1, 0.0], None),
+        ([-1.0, 0.5, 0.0], [-1.0, 0.0, 0.0], None),
+    ];
+    for (k, (origin, direction, expect)) in cases.into_iter().enumerate() {
+        for all in [false, true] {
+            let r = cast(Ray { origin, direction }, &tri, TOL, all);
+            match expect {
+                None => assert!(r.first.is_none(), "case {k}: {:?}", r.first),
+                Some(d) => {
+                    let h = r.first.clone().unwrap_or_else(|| panic!("case {k}: no hit"));
+                    assert!((h.distance - d).abs() <= TOL, "case {k}: {} vs {d}", h.distance);
+                    assert_eq!(h.at.tangent, Some(true), "case {k}");
+                    let want = UnitRay::new(&Ray { origin, direction }).at(d);
+                    assert!(norm(&[h.at.point[0] - want[0], h.at.point[1] - want[1], h.at.point[2] - want[2]]) <= TOL, "case {k}");
+                    if all {
+                        assert_eq!(r.all.unwrap().len(), 1, "case {k}: all hits report the stretch once");
+                    }
+                }
+            }
+        }
+    }
+    // A ray 1e-6 above the plane, parallel: misses.
+    assert!(cast(Ray { origin: [-1.0, 0.5, 1e-6], direction: [1.0, 0.0, 0.0] }, &tri, TOL, false).first.is_none());
+    // Steeper tilts are ordinary crossings (the plane z = 0 at x = 1 - 1 = 0.5).
+    let r = cast(Ray { origin: [0.0, 0.5, 0.5e-3], direction: [1.0, 0.0, -1e-3] }, &tri, TOL, true);
+    let h = r.first.unwrap();
+    assert_eq!(h.at.tangent, Some(false));
+    assert!((h.distance - 0.5 * (1.0f64 + 1e-6).sqrt()).abs() <= TOL, "{}", h.distance);
+}
+
+#[test]
+fn a_ray_sliding_across_coplanar_triangles_and_along_a_cube_face_is_one_hit() {
+    // A square of two triangles in z = 0 (diagonal from (0, 0) to (1, 1)):
+    // the ray crosses both, and the diagonal, in the plane.
+    let square = Shape::TriangleMesh(TriangleMesh {
+        vertices: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]],
+        triangles: vec![[0, 1, 2], [0, 2, 3]],
+    });
+    let r = cast(Ray { origin: [-1.0, 0.3, 0.0], direction: [1.0, 0.0, 0.0] }, &square, TOL, true);
+    let all = r.all.unwrap();
+    assert_eq!(all.len(), 1, "{all:?}");
+    assert!((all[0].distance - 1.0).abs() <= TOL);
+    // Along the cube's face z = 0 (through the faces x = 0 and x = 1 at
+    // their lower edges): it reaches the cube at (0, 0.5, 0) and stays on
+    // it to (1, 0.5, 0): one hit.
+    let r = cast(Ray { origin: [-1.0, 0.5, 0.0], direction: [1.0, 0.0, 0.0] }, &cube(), TOL, true);
+    let all = r.all.unwrap();
+    assert_eq!(all.len(), 1, "{all:?}");
+    assert!((all[0].distance - 1.0).abs() <= TOL);
+    // Just above that face, inside the cube: the faces x = 0 and 1, crossed.
+    let r = cast(Ray { origin: [-1.0, 0.5, 1e-3], direction: [1.0, 0.0, 0.0] }, &cube(), TOL, true);
+    let d: Vec<f64> = r.all.unwrap().iter().map(|h| h.distance).collect();
+    assert_eq!(d.len(), 2, "{d:?}");
+    assert!((d[0] - 1.0).abs() <= TOL && (d[1] - 2.0).abs() <= TOL);
+}

@@ -182,3 +182,104 @@ fn a_wavy_patch_against_the_mesh_matches_the_dense_reference() {
         }
     }
 }
+
+/// q(t) = 4t(1 - t) in cubic Bernstein form: (4/3)(B₁ + B₂).
+const Q3: [f64; 4] = [0.0, 4.0 / 3.0, 4.0 / 3.0, 0.0];
+
+/// A bicubic bump over the square [x0, x0 + 2] × [y0, y0 + 2]:
+/// z = a·q(u)·q(v) - h with x = x0 + 2u, y = y0 + 2v (its rim at z = -h,
+/// its top a - h at u = v = 1/2).
+fn bump(x0: f64, y0: f64, a: f64, h: f64) -> RefPatch {
+    RefPatch::polynomial(
+        (0..4).map(|i| (0..4).map(|j| [x0 + 2.0 * i as f64 / 3.0, y0 + 2.0 * j as f64 / 3.0, a * Q3[i] * Q3[j] - h]).collect()).collect(),
+    )
+}
+
+/// Two large triangles in z = 0; the first holds the square
+/// [-1.2, 0.8] × [-1.4, 0.6] far from its edges.
+fn big_flat_mesh() -> TriangleMesh {
+    TriangleMesh {
+        vertices: vec![[-5.0, -5.0, 0.0], [5.0, -5.0, 0.0], [0.0, 6.0, 0.0], [8.0, 6.0, 0.0]],
+        triangles: vec![[0, 1, 2], [1, 3, 2]],
+    }
+}
+
+#[test]
+fn a_bump_piercing_the_interior_of_one_big_triangle_is_one_closed_loop_regression_interior_cut() {
+    // Before the fix the triangle's edges saw nothing and the cut was lost.
+    let m = big_flat_mesh();
+    let (x0, y0) = (-1.2, -1.4);
+    for (a, h) in [(2.0, 1.0), (1.5, 0.4), (3.0, 2.7)] {
+        let p = bump(x0, y0, a, h);
+        let q = |t: f64| 4.0 * t * (1.0 - t);
+        // The height above z = 0 of the surface over (x, y), and its gradient.
+        let height = |x: f64, y: f64| a * q((x - x0) / 2.0) * q((y - y0) / 2.0) - h;
+        let slope = |x: f64, y: f64| {
+            let (u, v) = ((x - x0) / 2.0, (y - y0) / 2.0);
+            let dq = |t: f64| 4.0 - 8.0 * t;
+            (a * dq(u) * q(v) / 2.0).hypot(a * q(u) * dq(v) / 2.0)
+        };
+        let Answer::SurfaceIntersect(res) = ask(Op::Intersect, std::slice::from_ref(&p), &m, false) else { panic!() };
+        assert!(res.intersects, "a {a} h {h}");
+        assert!(res.points.is_empty(), "a {a} h {h}: {:?}", res.points);
+        assert_eq!(res.curves.len(), 1, "a {a} h {h}");
+        let c = &res.curves[0];
+        assert!(c.closed && c.xyz.len() >= 8, "a {a} h {h}: {} vertices", c.xyz.len());
+        for (uv, x) in c.uv.iter().zip(&c.xyz) {
+            assert!(dist(&p.eval(uv[0], uv[1]), x) <= 4.0 * TOL, "a {a} h {h}");
+            assert!(x[2].abs() <= TOL, "a {a} h {h}: off the triangle by {}", x[2]);
+        }
+        // Chords: the midpoint's gap to the true curve of the plane
+        // (first order: |height| / |gradient|).
+        for k in 0..c.xyz.len() {
+            let mid = scale(&add(&c.xyz[k], &c.xyz[(k + 1) % c.xyz.len()]), 0.5);
+            let gap = height(mid[0], mid[1]).abs() / slope(mid[0], mid[1]);
+            assert!(gap <= TOL, "a {a} h {h}: chord {k} off by {gap}");
+        }
+        // The loop's reach: q(u) = h / a on v = 1/2 (and u = 1/2), each
+        // extreme within the tolerance of a vertex on a chord.
+        let s = (1.0 - h / a).sqrt();
+        let (lo, hi) = (x0 + 1.0 - s, x0 + 1.0 + s);
+        let ext = |k: usize, f: fn(f64, f64) -> f64| c.xyz.iter().map(|x| x[k]).fold(c.xyz[0][k], f);
+        assert!((ext(0, f64::min) - lo).abs() <= 2.0 * TOL && (ext(0, f64::max) - hi).abs() <= 2.0 * TOL, "a {a} h {h}");
+        assert!((ext(1, f64::min) - (lo - x0 + y0)).abs() <= 2.0 * TOL, "a {a} h {h}");
+        assert!((ext(1, f64::max) - (hi - x0 + y0)).abs() <= 2.0 * TOL, "a {a} h {h}");
+        assert!(touches(std::slice::from_ref(&p), &m), "a {a} h {h}");
+        for swap in [false, true] {
+            let Answer::Distance(d) = ask(Op::Distance, std::slice::from_ref(&p), &m, swap) else { panic!() };
+            assert!(d.intersects && d.distance <= TOL, "a {a} h {h}: {}", d.distance);
+        }
+    }
+}
+
+#[test]
+fn a_bump_touching_or_just_missing_a_big_triangle_inside_is_a_touching_or_the_exact_gap() {
+    let m = big_flat_mesh();
+    let (x0, y0) = (-1.2, -1.4);
+    let top = [x0 + 1.0, y0 + 1.0, 0.0];
+    // The top touches the plane: one touching at the top.
+    let p = bump(x0, y0, 2.0, 2.0);
+    let Answer::SurfaceIntersect(res) = ask(Op::Intersect, std::slice::from_ref(&p), &m, false) else { panic!() };
+    assert!(res.intersects && res.curves.is_empty(), "{:?}", res.curves);
+    assert_eq!(res.points.len(), 1, "{:?}", res.points);
+    assert_eq!(res.points[0].tangent, Some(true));
+    assert!(dist(&res.points[0].point, &top) <= 4.0 * TOL, "{:?}", res.points[0].point);
+    assert!(touches(std::slice::from_ref(&p), &m));
+    let Answer::Distance(d) = ask(Op::Distance, std::slice::from_ref(&p), &m, false) else { panic!() };
+    assert!(d.intersects && d.distance <= TOL);
+    // Just below: the gap is the top's depth, between the top and its foot
+    // on the triangle, far from the triangle's edges and vertices.
+    for gap in [1e-3, 0.25] {
+        let p = bump(x0, y0, 2.0, 2.0 + gap);
+        let Answer::SurfaceIntersect(res) = ask(Op::Intersect, std::slice::from_ref(&p), &m, false) else { panic!() };
+        assert!(!res.intersects && res.curves.is_empty() && res.points.is_empty(), "gap {gap}");
+        for swap in [false, true] {
+            let Answer::Distance(d) = ask(Op::Distance, std::slice::from_ref(&p), &m, swap) else { panic!() };
+            assert!(!d.intersects && (d.distance - gap).abs() <= 2.0 * TOL, "gap {gap}: {}", d.distance);
+            let (pa, pb) = d.closest.unwrap();
+            let (on_surface, on_mesh) = if swap { (pb, pa) } else { (pa, pb) };
+            assert!(dist(&on_mesh.point, &top) <= 1e-4, "gap {gap}: {:?}", on_mesh.point);
+            assert!((dist(&on_surface.point, &on_mesh.point) - gap).abs() <= 2.0 * TOL);
+        }
+    }
+}

@@ -12,18 +12,43 @@
 //! are ordered along their widest spread and paired; a lone end is an
 //! isolated touching (`points`, `tangent`). Segments sharing ends (within
 //! a few tolerances) are joined into polylines, `closed` where they close.
-//! A cut wholly inside one triangle (touching none of its edges nor a patch
-//! edge) is not seen.
+//!
+//! A cut wholly inside one triangle (the surface pierces its interior
+//! without crossing an edge: a bump poking through a large triangle) has no
+//! ends. It is found on the part of the patch the triangle's sphere clipped
+//! ([`sphere_clipped_part`]: the parameter rectangle of the sub-patches of
+//! a 2^[`CLIP_DEPTH`] grid that pass the sign test of equation 11, which
+//! holds every point of the patch on the triangle), intersected with the
+//! triangle's plane by the plane kernel's tracer
+//! ([`PlaneField`], [`trace_surface`]: vertices within the tolerance of both,
+//! chords within the tolerance of the true curve). A closed curve of that
+//! trace whose vertices all lie on the triangle (to the tolerance) is a cut
+//! loop of the triangle, reported as it was traced; edge ends on it are
+//! its own. Isolated touchings of the plane on the triangle are touchings
+//! of the mesh (`points`, `tangent`) unless an end lies within the
+//! touching's merge radius. Limits: a loop that comes within the tolerance
+//! of an edge from inside is reported as the loop and the edge's touching
+//! is absorbed; a curve crossing patch seams inside one triangle is still
+//! the chords between its ends.
 
 use crate::curve::{Curve, RationalBezierCurve};
 use crate::math::{self, Vec3};
 use crate::query::distance::distance_surface_point::no_patches;
 use crate::query::intersection::intersection_curve_plane::intersection_curve_plane;
 use crate::query::intersection::intersection_curve_surface::curve_patch_roots;
-use crate::query::touches::touches_surface_mesh::patches_near_triangle;
+use crate::query::intersection::intersection_surface_plane::PlaneField;
+use crate::query::surface_tracing::{merge_radius_for, trace_surface, Prefilter};
+use crate::query::touches::touches_surface_mesh::{patches_near_triangle, triangle_sphere};
+use crate::query::touches::touches_surface_sphere::patch_may_touch_sphere;
 use crate::query::{IntersectionCurve, Place, QueryError, QueryOptions, QueryStats, SurfaceIntersectResult};
-use crate::shape::{Plane, TriangleMesh};
-use crate::surface::SurfacePatch;
+use crate::shape::{Plane, Sphere, TriangleMesh};
+use crate::surface::{RationalBezierSurface, Surface, SurfacePatch};
+
+/// Depth of the grid of sub-patches tested against a triangle's bounding
+/// sphere to bound the part of a patch under the triangle: 2³ = 8 cells a
+/// side (at most 85 sign tests), enough to shrink the traced part to about
+/// the triangle's size on a patch several times larger.
+pub const CLIP_DEPTH: usize = 3;
 
 /// Local (s, t) on a patch of an edge curve's parameter.
 type EdgeMap = Box<dyn Fn(f64) -> (f64, f64)>;
@@ -91,6 +116,96 @@ fn cut_ends(v: &[Vec3; 3], patch: &SurfacePatch, opts: &QueryOptions, stats: &mu
     Ok(out)
 }
 
+/// The parameter rectangle \[u0, u1, v0, v1\] of the sub-patches (of a
+/// grid 2^[`CLIP_DEPTH`] a side) that may meet `sphere` within `tol` by the
+/// sign test of equation 11, or `None` when none does. Every point of the
+/// patch in the sphere lies in a cell that passes, so in the rectangle.
+pub fn sphere_clipped_part(patch: &RationalBezierSurface, sphere: &Sphere, tol: f64) -> Option<[f64; 4]> {
+    fn visit(patch: &RationalBezierSurface, sphere: &Sphere, tol: f64, cell: [f64; 4], depth: usize, out: &mut Option<[f64; 4]>) {
+        let [u0, u1, v0, v1] = cell;
+        if !patch_may_touch_sphere(&patch.restrict(u0, u1, v0, v1), sphere, tol) {
+            return;
+        }
+        if depth == CLIP_DEPTH {
+            let r = out.get_or_insert(cell);
+            *r = [r[0].min(u0), r[1].max(u1), r[2].min(v0), r[3].max(v1)];
+            return;
+        }
+        let (um, vm) = (0.5 * (u0 + u1), 0.5 * (v0 + v1));
+        for c in [[u0, um, v0, vm], [um, u1, v0, vm], [u0, um, vm, v1], [um, u1, vm, v1]] {
+            visit(patch, sphere, tol, c, depth + 1, out);
+        }
+    }
+    let mut out = None;
+    visit(patch, sphere, tol, [0.0, 1.0, 0.0, 1.0], 0, &mut out);
+    out
+}
+
+/// The cuts of triangle `v` (bounding sphere `sphere`) with one patch that
+/// touch none of its edges: closed curves of the triangle's plane on the
+/// patch lying on the triangle, and touchings (module doc).
+fn interior_cuts(
+    v: &[Vec3; 3],
+    patch: &SurfacePatch,
+    sphere: &Sphere,
+    opts: &QueryOptions,
+    stats: &mut QueryStats,
+) -> Result<(Vec<IntersectionCurve>, Vec<End>, f64), QueryError> {
+    let tol = opts.tolerance;
+    let cross = math::cross(&math::sub(&v[1], &v[0]), &math::sub(&v[2], &v[0]));
+    let nn = math::norm(&cross);
+    let Some([u0, u1, v0, v1]) = sphere_clipped_part(&patch.bezier, sphere, tol) else {
+        return Ok((Vec::new(), Vec::new(), 0.0));
+    };
+    if nn.is_nan() || nn <= 0.0 {
+        return Ok((Vec::new(), Vec::new(), 0.0));
+    }
+    let normal = math::scale(&cross, 1.0 / nn);
+    let part = patch.bezier.restrict(u0, u1, v0, v1);
+    let (lo, hi) = part.control_box();
+    let merge = merge_radius_for(math::dist(&lo, &hi), tol);
+    let [su0, sv0] = patch.to_surface_params(u0, v0);
+    let [su1, sv1] = patch.to_surface_params(u1, v1);
+    let sub = Surface::new(vec![SurfacePatch { bezier: part, u_range: [su0, su1], v_range: [sv0, sv1] }]);
+    let make = |p: &RationalBezierSurface| {
+        // All control points beyond tol on one side: no meeting.
+        let (mut below, mut above) = (f64::INFINITY, f64::NEG_INFINITY);
+        for q in p.control_points().iter().flatten() {
+            let h = math::dot(&normal, &math::sub(q, &v[0]));
+            below = below.min(h);
+            above = above.max(h);
+        }
+        if below > tol || above < -tol {
+            return Prefilter::Skip;
+        }
+        Prefilter::Trace(PlaneField::new(p, &normal, &v[0], tol))
+    };
+    let traced = trace_surface(&sub, make, tol, tol, stats)?;
+    let loops: Vec<IntersectionCurve> =
+        traced.curves.into_iter().filter(|c| c.closed && c.xyz.iter().all(|p| in_triangle(p, v, tol))).collect();
+    let touchings: Vec<End> = traced
+        .points
+        .iter()
+        .filter(|p| in_triangle(&p.point, v, tol))
+        .map(|p| End { uv: [p.param[0], p.param[1]], xyz: p.point })
+        .collect();
+    Ok((loops, touchings, merge))
+}
+
+/// Distance from x to the closed polyline `c`.
+fn polyline_gap(x: &Vec3, c: &IntersectionCurve) -> f64 {
+    let k = c.xyz.len();
+    (0..k)
+        .map(|i| {
+            let (a, b) = (c.xyz[i], c.xyz[(i + 1) % k]);
+            let ab = math::sub(&b, &a);
+            let l2 = math::dot(&ab, &ab);
+            let s = if l2 > 0.0 { (math::dot(&math::sub(x, &a), &ab) / l2).clamp(0.0, 1.0) } else { 0.0 };
+            math::dist(x, &math::add_scaled(&a, &ab, s))
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// Joins segments sharing ends (within `join`) into polylines.
 fn join_segments(mut segs: Vec<[End; 2]>, join: f64) -> Vec<IntersectionCurve> {
     let mut curves = Vec::new();
@@ -125,8 +240,8 @@ fn join_segments(mut segs: Vec<[End; 2]>, join: f64) -> Vec<IntersectionCurve> {
 }
 
 /// `intersect` with a surface `a` and a mesh `b`: `curves` (a segment per
-/// triangle crossing, joined into polylines) and `points` (isolated
-/// touchings). See the module doc.
+/// triangle crossing, joined into polylines, and the traced loops inside
+/// one triangle) and `points` (isolated touchings). See the module doc.
 ///
 /// # Errors
 /// The curve solvers' caps; a surface without patches.
@@ -140,12 +255,24 @@ pub fn intersection_surface_mesh(
         return Err(no_patches("intersect"));
     }
     let tol = opts.tolerance;
+    let join = 8.0 * tol;
     let mut segs: Vec<[End; 2]> = Vec::new();
     let mut lone: Vec<End> = Vec::new();
+    let mut loops: Vec<IntersectionCurve> = Vec::new();
     for f in 0..mesh.triangles.len() {
         let v: [Vec3; 3] = mesh.triangles[f].map(|i| mesh.vertices[i]);
+        let sphere = triangle_sphere(mesh, f);
         for k in patches_near_triangle(surface, mesh, f, tol) {
             let mut ends = cut_ends(&v, &surface.patches[k], opts, stats)?;
+            let (inner, touchings, merge) = interior_cuts(&v, &surface.patches[k], &sphere, opts, stats)?;
+            // Edge ends on a loop inside the triangle are the loop's.
+            ends.retain(|e| !inner.iter().any(|c| polyline_gap(&e.xyz, c) <= join + tol));
+            for t in touchings {
+                if !ends.iter().any(|e| math::dist(&e.xyz, &t.xyz) <= merge) && !inner.iter().any(|c| polyline_gap(&t.xyz, c) <= merge) {
+                    lone.push(t);
+                }
+            }
+            loops.extend(inner);
             match ends.len() {
                 0 => {}
                 1 => lone.push(ends[0]),
@@ -165,7 +292,6 @@ pub fn intersection_surface_mesh(
             }
         }
     }
-    let join = 8.0 * tol;
     // A lone end on a segment's end is that segment's, not a touching.
     lone.retain(|e| !segs.iter().any(|s| s.iter().any(|x| math::dist(&x.xyz, &e.xyz) <= join)));
     let mut points: Vec<Place> = Vec::new();
@@ -175,6 +301,8 @@ pub fn intersection_surface_mesh(
         }
     }
     points.sort_by(|a, b| a.param[0].total_cmp(&b.param[0]).then(a.param[1].total_cmp(&b.param[1])));
-    let curves = join_segments(segs, join);
+    let mut curves = join_segments(segs, join);
+    curves.extend(loops);
+    curves.sort_by(|a, b| a.uv[0][0].total_cmp(&b.uv[0][0]).then(a.uv[0][1].total_cmp(&b.uv[0][1])));
     Ok(SurfaceIntersectResult { intersects: !curves.is_empty() || !points.is_empty(), points, curves })
 }
