@@ -946,3 +946,49 @@ fn random_edits_of_valid_documents_never_panic() {
         }
     }
 }
+
+#[test]
+fn a_document_with_a_bump_through_a_big_triangle_and_a_ray_in_its_plane() {
+    // The bicubic bump z = 2·q(u)·q(v) - 1 (q(t) = 4t(1 - t)) over
+    // [-1.2, 0.8] × [-1.4, 0.6] pierces the interior of the first triangle
+    // in a closed loop; a ray along y = 0 in z = 0 enters that triangle on
+    // its edge from (-5, -5) to (0, 6), at x = -30/11: 36/11 from x = -6,
+    // and stays on the mesh (both triangles lie in z = 0) to x = 70/11.
+    let q3 = [0.0, 4.0 / 3.0, 4.0 / 3.0, 0.0];
+    let pts: Vec<Vec<[f64; 3]>> = (0..4)
+        .map(|i| (0..4).map(|j| [-1.2 + 2.0 * i as f64 / 3.0, -1.4 + 2.0 * j as f64 / 3.0, 2.0 * q3[i] * q3[j] - 1.0]).collect())
+        .collect();
+    let doc = json!({
+        "version": 1,
+        "tolerance": 1e-9,
+        "shapes": {
+            "bump": { "type": "bezier_surface", "points": pts },
+            "mesh": { "type": "triangle_mesh", "vertices": [[-5, -5, 0], [5, -5, 0], [0, 6, 0], [8, 6, 0]], "triangles": [[0, 1, 2], [1, 3, 2]] },
+            "ray": { "type": "ray", "origin": [-6, 0, 0], "direction": [1, 0, 0] }
+        },
+        "queries": [
+            { "id": "cut", "op": "intersect", "a": "bump", "b": "mesh" },
+            { "id": "first", "op": "raycast", "a": "ray", "b": "mesh" },
+            { "id": "every", "op": "raycast", "a": "ray", "b": "mesh", "all": true }
+        ]
+    });
+    let out = output_of(&doc);
+    let r = &out["results"];
+    assert_eq!(r[0]["intersects"], true, "{}", r[0]);
+    let curves = r[0]["curves"].as_array().unwrap();
+    assert_eq!(curves.len(), 1, "{}", r[0]);
+    assert_eq!(curves[0]["closed"], true);
+    let (uv, xyz) = (curves[0]["uv"].as_array().unwrap(), curves[0]["xyz"].as_array().unwrap());
+    assert!(uv.len() == xyz.len() && xyz.len() >= 8);
+    for x in xyz {
+        assert!(x[2].as_f64().unwrap().abs() <= 1e-9, "{x}");
+    }
+    assert!(r[0]["points"].as_array().is_none_or(|p| p.is_empty()), "{}", r[0]);
+    for k in [1, 2] {
+        assert_eq!(r[k]["hit"], true, "{}", r[k]);
+        assert!((r[k]["distance"].as_f64().unwrap() - 36.0 / 11.0).abs() <= 1e-9, "{}", r[k]);
+        assert_eq!(r[k]["at"]["tangent"], true, "{}", r[k]);
+    }
+    assert!(r[1].get("hits").is_none());
+    assert_eq!(r[2]["hits"].as_array().unwrap().len(), 1, "{}", r[2]);
+}

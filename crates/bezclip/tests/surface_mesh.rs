@@ -283,3 +283,59 @@ fn a_bump_touching_or_just_missing_a_big_triangle_inside_is_a_touching_or_the_ex
         }
     }
 }
+
+/// `p` split at u = s by de Casteljau's construction: the patches on
+/// [0, s] and [s, 1] (polynomial).
+fn split_u(p: &RefPatch, s: f64) -> (RefPatch, RefPatch) {
+    let n = p.pts.len();
+    let (mut lo, mut hi) = (vec![Vec::new(); n], vec![Vec::new(); n]);
+    for j in 0..p.pts[0].len() {
+        let mut col: Vec<V3> = (0..n).map(|i| p.pts[i][j]).collect();
+        let mut left = vec![col[0]];
+        let mut right = vec![col[n - 1]];
+        for _ in 1..n {
+            col = col.windows(2).map(|w| add(&scale(&w[0], 1.0 - s), &scale(&w[1], s))).collect();
+            left.push(col[0]);
+            right.push(col[col.len() - 1]);
+        }
+        right.reverse();
+        for i in 0..n {
+            lo[i].push(left[i]);
+            hi[i].push(right[i]);
+        }
+    }
+    (RefPatch::polynomial(lo), RefPatch::polynomial(hi))
+}
+
+#[test]
+fn a_bump_of_two_patches_piercing_one_triangle_is_one_closed_loop_across_the_seam() {
+    let m = big_flat_mesh();
+    let (x0, y0, a, h) = (-1.2, -1.4, 2.0, 1.0);
+    let (p0, p1) = split_u(&bump(x0, y0, a, h), 0.45);
+    let patches = [p0, p1];
+    let q = |t: f64| 4.0 * t * (1.0 - t);
+    let height = |x: f64, y: f64| a * q((x - x0) / 2.0) * q((y - y0) / 2.0) - h;
+    let slope = |x: f64, y: f64| {
+        let (u, v) = ((x - x0) / 2.0, (y - y0) / 2.0);
+        let dq = |t: f64| 4.0 - 8.0 * t;
+        (a * dq(u) * q(v) / 2.0).hypot(a * q(u) * dq(v) / 2.0)
+    };
+    let Answer::SurfaceIntersect(res) = ask(Op::Intersect, &patches, &m, false) else { panic!() };
+    assert!(res.intersects && res.points.is_empty(), "{:?}", res.points);
+    assert_eq!(res.curves.len(), 1, "{:?}", res.curves.iter().map(|c| (c.closed, c.xyz.len())).collect::<Vec<_>>());
+    let c = &res.curves[0];
+    assert!(c.closed && c.xyz.len() >= 8, "{} vertices", c.xyz.len());
+    for (uv, x) in c.uv.iter().zip(&c.xyz) {
+        assert!(dist(&surface_point(&patches, uv), x) <= 4.0 * TOL);
+        assert!(x[2].abs() <= TOL, "off the triangle by {}", x[2]);
+    }
+    for k in 0..c.xyz.len() {
+        let mid = scale(&add(&c.xyz[k], &c.xyz[(k + 1) % c.xyz.len()]), 0.5);
+        let gap = height(mid[0], mid[1]).abs() / slope(mid[0], mid[1]);
+        assert!(gap <= TOL, "chord {k} off by {gap}");
+    }
+    let s = (1.0 - h / a).sqrt();
+    let xs: Vec<f64> = c.xyz.iter().map(|x| x[0]).collect();
+    assert!((xs.iter().copied().fold(f64::INFINITY, f64::min) - (x0 + 1.0 - s)).abs() <= 2.0 * TOL);
+    assert!((xs.iter().copied().fold(f64::NEG_INFINITY, f64::max) - (x0 + 1.0 + s)).abs() <= 2.0 * TOL);
+}

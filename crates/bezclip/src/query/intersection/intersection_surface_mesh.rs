@@ -21,15 +21,15 @@
 //! holds every point of the patch on the triangle), intersected with the
 //! triangle's plane by the plane kernel's tracer
 //! ([`PlaneField`], [`trace_surface`]: vertices within the tolerance of both,
-//! chords within the tolerance of the true curve). A closed curve of that
-//! trace whose vertices all lie on the triangle (to the tolerance) is a cut
-//! loop of the triangle, reported as it was traced; edge ends on it are
-//! its own. Isolated touchings of the plane on the triangle are touchings
-//! of the mesh (`points`, `tangent`) unless an end lies within the
-//! touching's merge radius. Limits: a loop that comes within the tolerance
-//! of an edge from inside is reported as the loop and the edge's touching
-//! is absorbed; a curve crossing patch seams inside one triangle is still
-//! the chords between its ends.
+//! chords within the tolerance of the true curve). A curve of that trace
+//! whose vertices all lie on the triangle (to the tolerance) is a cut of
+//! the triangle, reported as it was traced: a closed loop, or an open curve
+//! from patch edge to patch edge (joined with the neighbouring patches'
+//! pieces like the segments); the ends found on it are its own. Isolated
+//! touchings of the plane on the triangle are touchings of the mesh
+//! (`points`, `tangent`) unless an end lies within the touching's merge
+//! radius. Limit: a loop that comes within the tolerance of an edge from
+//! inside is reported as the loop and the edge's touching is absorbed.
 
 use crate::curve::{Curve, RationalBezierCurve};
 use crate::math::{self, Vec3};
@@ -142,8 +142,8 @@ pub fn sphere_clipped_part(patch: &RationalBezierSurface, sphere: &Sphere, tol: 
 }
 
 /// The cuts of triangle `v` (bounding sphere `sphere`) with one patch that
-/// touch none of its edges: closed curves of the triangle's plane on the
-/// patch lying on the triangle, and touchings (module doc).
+/// cross none of its edges: curves of the triangle's plane on the patch
+/// lying on the triangle, and touchings (module doc).
 fn interior_cuts(
     v: &[Vec3; 3],
     patch: &SurfacePatch,
@@ -181,8 +181,7 @@ fn interior_cuts(
         Prefilter::Trace(PlaneField::new(p, &normal, &v[0], tol))
     };
     let traced = trace_surface(&sub, make, tol, tol, stats)?;
-    let loops: Vec<IntersectionCurve> =
-        traced.curves.into_iter().filter(|c| c.closed && c.xyz.iter().all(|p| in_triangle(p, v, tol))).collect();
+    let loops: Vec<IntersectionCurve> = traced.curves.into_iter().filter(|c| c.xyz.iter().all(|p| in_triangle(p, v, tol))).collect();
     let touchings: Vec<End> = traced
         .points
         .iter()
@@ -192,10 +191,11 @@ fn interior_cuts(
     Ok((loops, touchings, merge))
 }
 
-/// Distance from x to the closed polyline `c`.
+/// Distance from x to the polyline `c` (closed or open).
 fn polyline_gap(x: &Vec3, c: &IntersectionCurve) -> f64 {
     let k = c.xyz.len();
-    (0..k)
+    let chords = if c.closed { k } else { k.saturating_sub(1).max(1) };
+    (0..chords)
         .map(|i| {
             let (a, b) = (c.xyz[i], c.xyz[(i + 1) % k]);
             let ab = math::sub(&b, &a);
@@ -206,28 +206,37 @@ fn polyline_gap(x: &Vec3, c: &IntersectionCurve) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-/// Joins segments sharing ends (within `join`) into polylines.
-fn join_segments(mut segs: Vec<[End; 2]>, join: f64) -> Vec<IntersectionCurve> {
+/// Joins pieces (segments and open traced curves, two vertices or more)
+/// sharing ends (within `join`) into polylines.
+fn join_segments(mut segs: Vec<Vec<End>>, join: f64) -> Vec<IntersectionCurve> {
+    let near = |a: &End, b: &End| math::dist(&a.xyz, &b.xyz) <= join;
     let mut curves = Vec::new();
     while let Some(first) = segs.pop() {
         let mut line: std::collections::VecDeque<End> = first.into_iter().collect();
         loop {
             let back = *line.back().expect("two ends");
-            let Some(k) = segs.iter().position(|s| math::dist(&s[0].xyz, &back.xyz) <= join || math::dist(&s[1].xyz, &back.xyz) <= join)
-            else {
+            let Some(k) = segs.iter().position(|s| near(&s[0], &back) || near(&s[s.len() - 1], &back)) else {
                 break;
             };
-            let s = segs.swap_remove(k);
-            line.push_back(if math::dist(&s[0].xyz, &back.xyz) <= join { s[1] } else { s[0] });
+            let mut s = segs.swap_remove(k);
+            if !near(&s[0], &back) {
+                s.reverse();
+            }
+            line.extend(s.into_iter().skip(1));
         }
         loop {
             let front = *line.front().expect("two ends");
-            let Some(k) = segs.iter().position(|s| math::dist(&s[0].xyz, &front.xyz) <= join || math::dist(&s[1].xyz, &front.xyz) <= join)
-            else {
+            let Some(k) = segs.iter().position(|s| near(&s[0], &front) || near(&s[s.len() - 1], &front)) else {
                 break;
             };
-            let s = segs.swap_remove(k);
-            line.push_front(if math::dist(&s[0].xyz, &front.xyz) <= join { s[1] } else { s[0] });
+            let mut s = segs.swap_remove(k);
+            if near(&s[0], &front) {
+                s.reverse();
+            }
+            s.pop();
+            for e in s.into_iter().rev() {
+                line.push_front(e);
+            }
         }
         let closed = line.len() > 3 && math::dist(&line[0].xyz, &line[line.len() - 1].xyz) <= join;
         if closed {
@@ -256,7 +265,7 @@ pub fn intersection_surface_mesh(
     }
     let tol = opts.tolerance;
     let join = 8.0 * tol;
-    let mut segs: Vec<[End; 2]> = Vec::new();
+    let mut segs: Vec<Vec<End>> = Vec::new();
     let mut lone: Vec<End> = Vec::new();
     let mut loops: Vec<IntersectionCurve> = Vec::new();
     for f in 0..mesh.triangles.len() {
@@ -265,14 +274,20 @@ pub fn intersection_surface_mesh(
         for k in patches_near_triangle(surface, mesh, f, tol) {
             let mut ends = cut_ends(&v, &surface.patches[k], opts, stats)?;
             let (inner, touchings, merge) = interior_cuts(&v, &surface.patches[k], &sphere, opts, stats)?;
-            // Edge ends on a loop inside the triangle are the loop's.
+            // Ends on a traced cut inside the triangle are the cut's.
             ends.retain(|e| !inner.iter().any(|c| polyline_gap(&e.xyz, c) <= join + tol));
             for t in touchings {
                 if !ends.iter().any(|e| math::dist(&e.xyz, &t.xyz) <= merge) && !inner.iter().any(|c| polyline_gap(&t.xyz, c) <= merge) {
                     lone.push(t);
                 }
             }
-            loops.extend(inner);
+            for c in inner {
+                if c.closed {
+                    loops.push(c);
+                } else {
+                    segs.push(c.uv.iter().zip(&c.xyz).map(|(uv, xyz)| End { uv: *uv, xyz: *xyz }).collect());
+                }
+            }
             match ends.len() {
                 0 => {}
                 1 => lone.push(ends[0]),
@@ -283,7 +298,7 @@ pub fn intersection_surface_mesh(
                     ends.sort_by(|a, b| a.xyz[axis].total_cmp(&b.xyz[axis]));
                     for pair in ends.chunks(2) {
                         match pair {
-                            [a, b] => segs.push([*a, *b]),
+                            [a, b] => segs.push(vec![*a, *b]),
                             [a] => lone.push(*a),
                             _ => unreachable!("chunks of two"),
                         }
@@ -293,7 +308,7 @@ pub fn intersection_surface_mesh(
         }
     }
     // A lone end on a segment's end is that segment's, not a touching.
-    lone.retain(|e| !segs.iter().any(|s| s.iter().any(|x| math::dist(&x.xyz, &e.xyz) <= join)));
+    lone.retain(|e| !segs.iter().any(|s| [s[0], s[s.len() - 1]].iter().any(|x| math::dist(&x.xyz, &e.xyz) <= join)));
     let mut points: Vec<Place> = Vec::new();
     for e in lone {
         if !points.iter().any(|p| math::dist(&p.point, &e.xyz) <= join) {
