@@ -20,7 +20,7 @@
 //! a 2^[`CLIP_DEPTH`] grid that pass the sign test of equation 11, which
 //! holds every point of the patch on the triangle), intersected with the
 //! triangle's plane by the plane kernel's tracer
-//! ([`PlaneField`], [`trace_surface`]: vertices within the tolerance of both,
+//! (`PlaneField` and [`trace_surface`]: vertices within the tolerance of both,
 //! chords within the tolerance of the true curve). A curve of that trace
 //! whose vertices all lie on the triangle (to the tolerance) is a cut of
 //! the triangle, reported as it was traced: a closed loop, or an open curve
