@@ -18,7 +18,10 @@
 //! ends. It is found on the part of the patch the triangle's sphere clipped
 //! ([`sphere_clipped_part`]: the parameter rectangle of the sub-patches of
 //! a 2^[`CLIP_DEPTH`] grid that pass the sign test of equation 11, which
-//! holds every point of the patch on the triangle), intersected with the
+//! holds every point of the patch on the triangle), when a patch edge
+//! crosses the triangle or the signed distance d to the plane may have a
+//! critical point there (neither ∂d/∂u nor ∂d/∂v one-signed: a loop
+//! encloses one, a touching is one), intersected with the
 //! triangle's plane by the plane kernel's tracer
 //! (`PlaneField` and [`trace_surface`]: vertices within the tolerance of both,
 //! chords within the tolerance of the true curve). A curve of that trace
@@ -31,9 +34,11 @@
 //! radius. Limit: a loop that comes within the tolerance of an edge from
 //! inside is reported as the loop and the edge's touching is absorbed.
 
+use crate::bernstein::bivariate::Bernstein2;
 use crate::curve::{Curve, RationalBezierCurve};
 use crate::math::{self, Vec3};
 use crate::query::distance::distance_surface_point::no_patches;
+use crate::query::extrema::extrema_surface_plane::signed_numerator2;
 use crate::query::intersection::intersection_curve_plane::intersection_curve_plane;
 use crate::query::intersection::intersection_curve_surface::curve_patch_roots;
 use crate::query::intersection::intersection_surface_plane::PlaneField;
@@ -78,10 +83,12 @@ fn in_triangle(p: &Vec3, v: &[Vec3; 3], tol: f64) -> bool {
     })
 }
 
-/// The ends of triangle f's cut with one patch.
-fn cut_ends(v: &[Vec3; 3], patch: &SurfacePatch, opts: &QueryOptions, stats: &mut QueryStats) -> Result<Vec<End>, QueryError> {
+/// The ends of triangle f's cut with one patch, and whether a patch edge
+/// crosses the triangle.
+fn cut_ends(v: &[Vec3; 3], patch: &SurfacePatch, opts: &QueryOptions, stats: &mut QueryStats) -> Result<(Vec<End>, bool), QueryError> {
     let tol = opts.tolerance;
     let mut ends = Vec::new();
+    let mut patch_edge = false;
     let bez = &patch.bezier;
     for i in 0..3 {
         let edge = RationalBezierCurve::new(&[v[i], v[(i + 1) % 3]], None, 3);
@@ -101,6 +108,7 @@ fn cut_ends(v: &[Vec3; 3], patch: &SurfacePatch, opts: &QueryOptions, stats: &mu
         for (curve, map) in edges {
             for p in intersection_curve_plane(&curve, &plane, opts, stats)?.points {
                 if in_triangle(&p.point, v, tol) {
+                    patch_edge = true;
                     let (s, t) = map(p.param[0]);
                     ends.push(End { uv: patch.to_surface_params(s, t), xyz: bez.eval(s, t) });
                 }
@@ -113,7 +121,7 @@ fn cut_ends(v: &[Vec3; 3], patch: &SurfacePatch, opts: &QueryOptions, stats: &mu
             out.push(e);
         }
     }
-    Ok(out)
+    Ok((out, patch_edge))
 }
 
 /// The parameter rectangle \[u0, u1, v0, v1\] of the sub-patches (of a
@@ -148,20 +156,42 @@ fn interior_cuts(
     v: &[Vec3; 3],
     patch: &SurfacePatch,
     sphere: &Sphere,
+    patch_edge: bool,
     opts: &QueryOptions,
     stats: &mut QueryStats,
 ) -> Result<(Vec<IntersectionCurve>, Vec<End>, f64), QueryError> {
     let tol = opts.tolerance;
+    let none = Ok((Vec::new(), Vec::new(), 0.0));
     let cross = math::cross(&math::sub(&v[1], &v[0]), &math::sub(&v[2], &v[0]));
     let nn = math::norm(&cross);
-    let Some([u0, u1, v0, v1]) = sphere_clipped_part(&patch.bezier, sphere, tol) else {
-        return Ok((Vec::new(), Vec::new(), 0.0));
-    };
     if nn.is_nan() || nn <= 0.0 {
-        return Ok((Vec::new(), Vec::new(), 0.0));
+        return none;
     }
     let normal = math::scale(&cross, 1.0 / nn);
+    // Without a patch edge crossing the triangle, a cut that crosses no
+    // triangle edge is a closed loop or a touching inside the part: it
+    // encloses (or is) a critical point of d. A Bernstein2 whose
+    // coefficients are >= 0 and not all 0 is > 0 inside the square, so a
+    // one-signed ∂d/∂u or ∂d/∂v proves there is none (on the whole patch
+    // first, then on the part).
+    let no_critical_point = |p: &RationalBezierSurface| {
+        let (d, _) = signed_numerator2(p, &normal, &v[0]);
+        let monotone = |g: Bernstein2| {
+            let (lo, hi) = g.bounds();
+            (lo >= 0.0 && hi > 0.0) || (hi <= 0.0 && lo < 0.0)
+        };
+        monotone(d.derivative_u()) || monotone(d.derivative_v())
+    };
+    if !patch_edge && no_critical_point(&patch.bezier) {
+        return none;
+    }
+    let Some([u0, u1, v0, v1]) = sphere_clipped_part(&patch.bezier, sphere, tol) else {
+        return none;
+    };
     let part = patch.bezier.restrict(u0, u1, v0, v1);
+    if !patch_edge && no_critical_point(&part) {
+        return none;
+    }
     let (lo, hi) = part.control_box();
     let merge = merge_radius_for(math::dist(&lo, &hi), tol);
     let [su0, sv0] = patch.to_surface_params(u0, v0);
@@ -272,8 +302,8 @@ pub fn intersection_surface_mesh(
         let v: [Vec3; 3] = mesh.triangles[f].map(|i| mesh.vertices[i]);
         let sphere = triangle_sphere(mesh, f);
         for k in patches_near_triangle(surface, mesh, f, tol) {
-            let mut ends = cut_ends(&v, &surface.patches[k], opts, stats)?;
-            let (inner, touchings, merge) = interior_cuts(&v, &surface.patches[k], &sphere, opts, stats)?;
+            let (mut ends, patch_edge) = cut_ends(&v, &surface.patches[k], opts, stats)?;
+            let (inner, touchings, merge) = interior_cuts(&v, &surface.patches[k], &sphere, patch_edge, opts, stats)?;
             // Ends on a traced cut inside the triangle are the cut's.
             ends.retain(|e| !inner.iter().any(|c| polyline_gap(&e.xyz, c) <= join + tol));
             for t in touchings {
