@@ -339,3 +339,87 @@ fn a_bump_of_two_patches_piercing_one_triangle_is_one_closed_loop_across_the_sea
     assert!((xs.iter().copied().fold(f64::INFINITY, f64::min) - (x0 + 1.0 - s)).abs() <= 2.0 * TOL);
     assert!((xs.iter().copied().fold(f64::NEG_INFINITY, f64::max) - (x0 + 1.0 + s)).abs() <= 2.0 * TOL);
 }
+
+/// Distance from x to the polylines of an intersect answer.
+fn gap_to_curves(x: &V3, curves: &[bezclip::query::IntersectionCurve]) -> f64 {
+    let mut best = f64::INFINITY;
+    for c in curves {
+        let k = c.xyz.len();
+        let chords = if c.closed { k } else { k - 1 };
+        for i in 0..chords.max(1) {
+            let (a, b) = (c.xyz[i], c.xyz[(i + 1) % k]);
+            let ab = sub(&b, &a);
+            let l2 = dot(&ab, &ab);
+            let s = if l2 > 0.0 { (dot(&sub(x, &a), &ab) / l2).clamp(0.0, 1.0) } else { 0.0 };
+            best = best.min(dist(x, &add(&a, &scale(&ab, s))));
+        }
+    }
+    best
+}
+
+#[test]
+fn random_rational_bumps_through_a_big_triangle_match_dense_sign_changes() {
+    // The rim control points sit at z = -0.5 (so the whole patch boundary
+    // does), the inner four are random: every cut is inside the triangle,
+    // one or more closed loops. Reference: sign changes of z on a dense
+    // (u, v) grid, each a point near the true cut.
+    let m = big_flat_mesh();
+    let mut rng = ChaCha8Rng::seed_from_u64(43);
+    let (mut cut, mut apart) = (0, 0);
+    for case in 0..10 {
+        let pts: Vec<Vec<V3>> = (0..4)
+            .map(|i| {
+                (0..4)
+                    .map(|j| {
+                        let inner = (1..3).contains(&i) && (1..3).contains(&j);
+                        let z = if inner { rng.gen_range(-0.6..1.6) } else { -0.5 };
+                        [-1.2 + 2.0 * i as f64 / 3.0, -1.4 + 2.0 * j as f64 / 3.0, z]
+                    })
+                    .collect()
+            })
+            .collect();
+        let w: Vec<Vec<f64>> = (0..4).map(|_| (0..4).map(|_| rng.gen_range(0.5..2.0)).collect()).collect();
+        let p = RefPatch { pts, w };
+        const N: usize = 240;
+        let grid: Vec<Vec<V3>> = (0..=N).map(|i| (0..=N).map(|j| p.eval(i as f64 / N as f64, j as f64 / N as f64)).collect()).collect();
+        let mut crossings = Vec::new();
+        for i in 0..=N {
+            for j in 0..=N {
+                for (a, b) in [(i + 1, j), (i, j + 1)] {
+                    if a <= N && b <= N && grid[i][j][2] * grid[a][b][2] < 0.0 {
+                        let (za, zb) = (grid[i][j][2], grid[a][b][2]);
+                        let s = za / (za - zb);
+                        let (u, v) = ((i as f64 + s * (a - i) as f64) / N as f64, (j as f64 + s * (b - j) as f64) / N as f64);
+                        crossings.push(p.eval(u, v));
+                    }
+                }
+            }
+        }
+        let top = grid.iter().flatten().map(|x| x[2]).fold(f64::NEG_INFINITY, f64::max);
+        let Answer::SurfaceIntersect(res) = ask(Op::Intersect, std::slice::from_ref(&p), &m, false) else { panic!() };
+        if top < -1e-3 {
+            // Below the plane everywhere sampled (the sampling's margin).
+            assert!(!res.intersects, "case {case}: top {top}");
+            apart += 1;
+            continue;
+        }
+        if crossings.is_empty() {
+            continue;
+        }
+        cut += 1;
+        assert!(res.intersects && !res.curves.is_empty(), "case {case}");
+        for c in &res.curves {
+            assert!(c.closed, "case {case}");
+            for (uv, x) in c.uv.iter().zip(&c.xyz) {
+                assert!(dist(&p.eval(uv[0], uv[1]), x) <= 4.0 * TOL, "case {case}");
+                assert!(x[2].abs() <= TOL, "case {case}: {}", x[2]);
+            }
+        }
+        // Every sampled crossing lies near a reported curve (the grid's
+        // own accuracy: spacing 2/240 in space, linear interpolation).
+        let worst = crossings.iter().map(|x| gap_to_curves(x, &res.curves)).fold(0.0, f64::max);
+        assert!(worst <= 2e-3, "case {case}: a sampled crossing {worst} from the answer");
+        assert!(touches(std::slice::from_ref(&p), &m), "case {case}");
+    }
+    assert!(cut >= 3 && apart >= 1, "{cut} {apart}");
+}
