@@ -135,10 +135,110 @@ inline std::vector<double> eval(const CurveData& c, double t) {
   return out;
 }
 
+// A surface as the document gives it (bezier_surface or nurbs_surface):
+// degrees, full (clamped) knot vectors, control net points[i][j] (i runs with
+// u), weights[i][j]. A Bézier patch gets the knots [0]*(m+1) + [1]*(m+1).
+struct SurfData {
+  int deg_u = 0, deg_v = 0;
+  std::vector<double> knots_u, knots_v;
+  std::vector<std::vector<std::vector<double>>> points;  // [nu][nv][3]
+  std::vector<std::vector<double>> weights;              // [nu][nv]
+  bool bezier = true;
+  double u0 = 0, u1 = 1, v0 = 0, v1 = 1;
+  int nu() const { return (int)points.size(); }
+  int nv() const { return (int)points[0].size(); }
+};
+
+inline bool surface_data(const Shape& s, SurfData& S) {
+  const json& r = s.raw;
+  if (s.type != "bezier_surface" && s.type != "nurbs_surface") return false;
+  for (auto& row : r["points"]) {
+    std::vector<std::vector<double>> pr;
+    for (auto& p : row) pr.push_back(vec(p));
+    S.points.push_back(pr);
+  }
+  int nu = S.nu(), nv = S.nv();
+  if (r.contains("weights")) for (auto& row : r["weights"]) S.weights.push_back(vec(row));
+  else S.weights.assign(nu, std::vector<double>(nv, 1.0));
+  if (s.type == "bezier_surface") {
+    S.bezier = true;
+    S.deg_u = nu - 1; S.deg_v = nv - 1;
+    S.knots_u.assign(nu, 0.0); S.knots_u.insert(S.knots_u.end(), nu, 1.0);
+    S.knots_v.assign(nv, 0.0); S.knots_v.insert(S.knots_v.end(), nv, 1.0);
+  } else {
+    S.bezier = false;
+    S.deg_u = r["degree_u"].get<int>(); S.deg_v = r["degree_v"].get<int>();
+    S.knots_u = vec(r["knots_u"]); S.knots_v = vec(r["knots_v"]);
+  }
+  S.u0 = S.knots_u[S.deg_u]; S.u1 = S.knots_u[S.knots_u.size() - 1 - S.deg_u];
+  S.v0 = S.knots_v[S.deg_v]; S.v1 = S.knots_v[S.knots_v.size() - 1 - S.deg_v];
+  return true;
+}
+
+// Evaluate a surface point (for reporting points where a peer gives only
+// parameters): de Boor in v on each row of the net, then in u.
+inline std::vector<double> eval_surf(const SurfData& S, double u, double v) {
+  CurveData col;
+  col.dim = 4; col.degree = S.deg_u; col.knots = S.knots_u;
+  for (int i = 0; i < S.nu(); ++i) {
+    CurveData row;
+    row.dim = 4; row.degree = S.deg_v; row.knots = S.knots_v;
+    for (int j = 0; j < S.nv(); ++j) {
+      double w = S.weights[i][j];
+      row.points.push_back({S.points[i][j][0] * w, S.points[i][j][1] * w, S.points[i][j][2] * w, w});
+      row.weights.push_back(1.0);
+    }
+    col.points.push_back(eval(row, v));  // homogeneous, unit weights: plain de Boor
+    col.weights.push_back(1.0);
+  }
+  std::vector<double> h = eval(col, u);
+  return {h[0] / h[3], h[1] / h[3], h[2] / h[3]};
+}
+
+// The other shape of a surface distance query: a point (W3, W4) or a ball
+// (W5: the peers answer the point distance to the center, minus the radius).
+struct Target {
+  bool ok = false;
+  std::vector<double> p;
+  double radius = 0;  // 0 for a point
+  bool ball = false;
+};
+
+inline Target target_of(const Shape& s) {
+  Target t;
+  if (s.type == "point") { t.p = vec(s.raw["at"]); t.ok = t.p.size() == 3; }
+  else if (s.type == "sphere") {
+    t.p = vec(s.raw["center"]); t.radius = s.raw["radius"].get<double>();
+    t.ball = true; t.ok = t.p.size() == 3;
+  }
+  return t;
+}
+
 inline double dist(const std::vector<double>& a, const std::vector<double>& b) {
   double s = 0;
   for (size_t i = 0; i < a.size(); ++i) s += (a[i] - b[i]) * (a[i] - b[i]);
   return std::sqrt(s);
+}
+
+// Result fields of a surface distance query, from the distance of the point
+// (the ball's center) to the surface and its foot (u, v), FORMAT.md style.
+inline json surface_distance_fields(const SurfData& S, const Target& t, double d, double u,
+                                    double v, double tolerance) {
+  json o;
+  std::vector<double> a = eval_surf(S, u, v);
+  double gap = d - t.radius;
+  o["distance"] = std::max(0.0, gap);
+  o["intersects"] = gap <= tolerance;
+  if (t.ball) o["signed_distance"] = gap;
+  if (gap > 0) {
+    o["closest"]["a"]["param"] = {u, v};
+    o["closest"]["a"]["point"] = a;
+    std::vector<double> b = t.p;
+    if (t.ball && d > 0)
+      for (int k = 0; k < 3; ++k) b[k] = t.p[k] + (a[k] - t.p[k]) * t.radius / d;
+    o["closest"]["b"]["point"] = b;
+  }
+  return o;
 }
 
 struct Options {

@@ -4,13 +4,15 @@ workloads, check every answer against the *.expected.json reference, and print
 a markdown table.
 
     python3 bench/peers/compare.py [--workloads w1,w2,w6] [--out FILE.md]
+    python3 bench/peers/compare.py --workloads w3,w4,w5 [--slow-runs 3 --slow-repeat 3]
 
 Standard library only. The peer programs are built by bench/peers/setup.sh;
 bezclip is `target/release/bezclip query FILE` run from the repository root.
 A tool that is not built is reported as such and the others still run.
 
 Checks (see bench/README.md):
-- distance: wrong when |distance - expected| > 1e-6 * bench.size (no answer
+- distance (curves W1 W2, surfaces W3 W4 W5; for W5's ball the peers answer
+  the center's distance minus the radius): wrong when |distance - expected| > 1e-6 * bench.size (no answer
   counts as wrong too).
 - intersect: reported crossing points are matched to the expected ones by
   position, within 1e-6 * bench.size. Near-tangent spots (bench.near_tangent
@@ -40,6 +42,9 @@ BUILD = os.path.join(HERE, "build")
 WORKLOAD_FILES = {
     "w1": "w1_point_cubic3d",
     "w2": "w2_point_quintic3d",
+    "w3": "w3_point_bicubic",
+    "w4": "w4_point_octant",
+    "w5": "w5_sphere_bicubic",
     "w6": "w6_circle_cubic2d",
 }
 
@@ -119,23 +124,32 @@ def run_tool(cmd, cwd, timeout=1800):
     return doc, None
 
 
-def tools_for(op, repeat, bezclip_cmd, peer_tol=None):
-    """(label, command or None, why-not) for each tool that answers `op`."""
+def tools_for(op, repeat, bezclip_cmd, peer_tol=None, surface=False):
+    """(label, command or None, why-not) for each tool that answers `op`.
+
+    `repeat` is an int (passes for every tool) or a function label -> passes."""
     occt = os.path.join(BUILD, "occt_bench")
     sisl = os.path.join(BUILD, "sisl_bench")
-    rep = ["--repeat", str(repeat)]
-    if peer_tol:
-        rep += ["--tol", repr(peer_tol)]
+    passes = repeat if callable(repeat) else (lambda label: repeat)
+    tol = ["--tol", repr(peer_tol)] if peer_tol else []
     out = []
     bez = bezclip_cmd if os.path.isabs(bezclip_cmd) else os.path.join(REPO, bezclip_cmd)
-    out.append(("bezclip", ([bez, "query", "--repeat", str(repeat)], None) if os.path.exists(bez)
-                else (None, "not built (%s)" % bezclip_cmd)))
+    out.append(("bezclip", ([bez, "query", "--repeat", str(passes("bezclip"))], None)
+                if os.path.exists(bez) else (None, "not built (%s)" % bezclip_cmd)))
     def peer(label, exe, extra):
         if os.path.exists(exe):
-            out.append((label, ([exe] + extra + rep, None)))
+            out.append((label, ([exe] + extra + ["--repeat", str(passes(label))] + tol, None)))
         else:
             out.append((label, (None, "not built (run bench/peers/setup.sh)")))
-    if op == "distance":
+    if op == "distance" and surface:
+        # W3 W4 W5: point (or ball center) to a rational patch; see occt_bench.cpp
+        # and sisl_bench.cpp for each call.
+        peer("OCCT ProjectPointOnSurf", occt, ["--variant", "proj"])
+        peer("OCCT ProjectPointOnSurf + boundary + corners", occt, ["--variant", "proj+ends"])
+        peer("OCCT BRepExtrema", occt, ["--variant", "brep"])
+        peer("SISL s1954 + corners", sisl, ["--variant", "plain"])
+        peer("SISL s1954 + boundary s1953 + corners", sisl, ["--variant", "bounds"])
+    elif op == "distance":
         peer("OCCT projector", occt, ["--variant", "proj"])
         peer("OCCT projector + end points", occt, ["--variant", "proj+ends"])
         peer("OCCT BRepExtrema", occt, ["--variant", "brep"])
@@ -313,6 +327,14 @@ def main():
                     help="passes over each query set for the peers' median timing")
     ap.add_argument("--runs", type=int, default=5,
                     help="processes per tool and workload; per-query time = median over them")
+    ap.add_argument("--slow-tools", default="BRepExtrema",
+                    help="comma list of label substrings naming the slow peers that "
+                         "--slow-repeat / --slow-runs apply to (default: %(default)s)")
+    ap.add_argument("--slow-repeat", type=int,
+                    help="passes inside a run for the slow peers (default: --repeat)")
+    ap.add_argument("--slow-runs", type=int,
+                    help="processes per workload for the slow peers (default: --runs); "
+                         "they take part in the first N rounds of the round-robin")
     ap.add_argument("--bezclip", default="target/release/bezclip",
                     help="bezclip binary, relative to the repository root")
     ap.add_argument("--peer-tol", type=float,
@@ -322,6 +344,17 @@ def main():
                     help="list the wrong answers of each tool by query kind")
     ap.add_argument("--keep", help="folder to save every tool's raw output JSON in")
     a = ap.parse_args()
+
+    slow_keys = [x.strip() for x in a.slow_tools.split(",") if x.strip()]
+
+    def is_slow(label):
+        return any(x in label for x in slow_keys)
+
+    slow_repeat = a.slow_repeat if a.slow_repeat else a.repeat
+    slow_runs = a.slow_runs if a.slow_runs else a.runs
+
+    def passes(label):
+        return slow_repeat if is_slow(label) else a.repeat
 
     keys = [k.strip() for k in a.workloads.split(",") if k.strip()]
     for k in keys:
@@ -346,10 +379,12 @@ def main():
             expected = json.load(f)
         n = len(wl["queries"])
         op = wl["queries"][0]["op"]
+        surface = any(sh.get("type") in ("bezier_surface", "nurbs_surface")
+                      for sh in wl["shapes"].values())
         rows = []
         bez_median = None
         tools = []
-        for label, (cmd, why) in tools_for(op, a.repeat, a.bezclip, a.peer_tol):
+        for label, (cmd, why) in tools_for(op, passes, a.bezclip, a.peer_tol, surface):
             if cmd is None:
                 msg = "%s: %s" % (label, why)
                 if msg not in notes:
@@ -365,6 +400,8 @@ def main():
         for r in range(max(1, a.runs)):
             for label, cmd in tools:
                 if label in failed:
+                    continue
+                if is_slow(label) and r >= max(1, slow_runs):
                     continue
                 print("[%s] run %d: %s ..." % (k, r + 1, label), file=sys.stderr)
                 doc, err = run_tool(cmd + [path], cwd=REPO)
@@ -402,6 +439,8 @@ def main():
         for label, ev in rows:
             t = ev["tot"]
             inter = op == "intersect"
+            if is_slow(label) and (slow_runs != a.runs or slow_repeat != a.repeat):
+                label += " (%d runs × %d passes)" % (len(runs[label]), slow_repeat)
             ratio = "—"
             if bez_median and bez_median == bez_median and bez_median > 0:
                 ratio = "%.2f" % (ev["median"] / bez_median)
@@ -418,7 +457,13 @@ def main():
             "per-query wall time in µs (each query: median over %d runs of each tool; the "
             "peers take a median of %d passes inside a run, and bezclip the same with "
             "`query --repeat`). Peer tolerance: %s."
-            % (a.runs, a.repeat, "%g" % a.peer_tol if a.peer_tol else "the document's"), ""]
+            % (a.runs, a.repeat, "%g" % a.peer_tol if a.peer_tol else "the document's")
+            + ("" if (slow_runs, slow_repeat) == (a.runs, a.repeat) else
+               " Slow peers (%s): %d runs × %d passes, marked in their rows."
+               % (", ".join(slow_keys), slow_runs, slow_repeat))
+            + (" W5 (ball to patch): every peer answers the distance from the ball's "
+               "center to the patch minus the radius (0 when negative), as FORMAT.md's "
+               "`distance` op defines it." if "w5" in keys else ""), ""]
     report = head + lines
     if notes:
         report += [""] + ["- " + x for x in notes]

@@ -8,6 +8,18 @@
 //              projection at all is reported as an error).
 //   proj+ends  the same, then min with the distances to the two end points.
 //   brep       BRepExtrema_DistShapeShape(edge, vertex) (end points included).
+// distance (surface a, point or ball b), W3 W4 W5: the surface becomes a
+//   Geom_BSplineSurface (poles, weights, knots + multiplicities); for a ball
+//   the peers measure the distance to its center and subtract the radius
+//   (distance = max(0, d - r), signed_distance = d - r).
+//   proj       GeomAPI_ProjectPointOnSurf(P, surface) (default algorithm,
+//              Extrema_ExtAlgo_Grad), LowerDistance() over its solutions
+//              (orthogonal projections only; none at all is an error).
+//   proj+ends  the same, then min with GeomAPI_ProjectPointOnCurve on the four
+//              boundary curves (UIso/VIso at the parameter bounds, built once)
+//              and the distances to the four corners.
+//   brep       BRepExtrema_DistShapeShape(face, vertex), the face from
+//              BRepBuilderAPI_MakeFace(surface) (edges and vertices included).
 // intersect (2D curve a, disk b):
 //   Geom2dAPI_InterCurveCurve(curve, Geom2d_Circle, tol), tol = --tol or the
 //   document tolerance; every IntRes2d point with its ParamOnFirst(), and one
@@ -30,6 +42,14 @@
 #include <TColStd_Array1OfReal.hxx>
 #include <TColStd_Array1OfInteger.hxx>
 #include <Geom_Curve.hxx>
+#include <Geom_Surface.hxx>
+#include <Geom_BSplineSurface.hxx>
+#include <GeomAPI_ProjectPointOnSurf.hxx>
+#include <BRepBuilderAPI_MakeFace.hxx>
+#include <TopoDS_Face.hxx>
+#include <TColgp_Array2OfPnt.hxx>
+#include <TColStd_Array2OfReal.hxx>
+#include <Precision.hxx>
 #include <Geom_BezierCurve.hxx>
 #include <Geom_BSplineCurve.hxx>
 #include <Geom2d_Curve.hxx>
@@ -56,6 +76,9 @@ struct Answer {
   bool ok = false;
   std::string error;
   double distance = 0, param = 0;
+  double u = 0, v = 0;  // surface distance: foot parameters
+  bool have_uv = true;
+  gp_Pnt foot;          // surface distance (brep): the point OCCT reports
   std::vector<std::pair<double, bool>> params;  // intersect: (t, tangent)
   int candidates = 0;
 };
@@ -105,6 +128,38 @@ static Handle(Geom2d_Curve) make2d(const CurveData& c) {
   return h;
 }
 
+static void knots_mults(const std::vector<double>& full, TColStd_Array1OfReal*& K,
+                        TColStd_Array1OfInteger*& M) {
+  CurveData c;
+  c.knots = full;
+  knots_mults(c, K, M);
+}
+
+static Handle(Geom_BSplineSurface) make_surf(const SurfData& S) {
+  int nu = S.nu(), nv = S.nv();
+  TColgp_Array2OfPnt P(1, nu, 1, nv);
+  TColStd_Array2OfReal W(1, nu, 1, nv);
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      P.SetValue(i + 1, j + 1, gp_Pnt(S.points[i][j][0], S.points[i][j][1], S.points[i][j][2]));
+      W.SetValue(i + 1, j + 1, S.weights[i][j]);
+    }
+  TColStd_Array1OfReal *KU, *KV; TColStd_Array1OfInteger *MU, *MV;
+  knots_mults(S.knots_u, KU, MU);
+  knots_mults(S.knots_v, KV, MV);
+  Handle(Geom_BSplineSurface) h = new Geom_BSplineSurface(P, W, *KU, *KV, *MU, *MV, S.deg_u, S.deg_v);
+  delete KU; delete KV; delete MU; delete MV;
+  return h;
+}
+
+struct SurfPeer {
+  SurfData S;
+  Handle(Geom_BSplineSurface) surf;
+  Handle(Geom_Curve) bound[4];  // u = u0, u = u1 (curves in v); v = v0, v = v1 (curves in u)
+  gp_Pnt corner[4];
+  TopoDS_Face face;
+};
+
 int main(int argc, char** argv) {
   Options opt = parse_args(argc, argv, USAGE);
   if (opt.variant.empty()) opt.variant = "proj";
@@ -120,9 +175,23 @@ int main(int argc, char** argv) {
   std::map<std::string, Handle(Geom_Curve)> c3;
   std::map<std::string, Handle(Geom2d_Curve)> c2;
   std::map<std::string, TopoDS_Edge> edges;
+  std::map<std::string, SurfPeer> sdata;
   for (auto& q : d.queries) {
     std::string a = q["a"];
     if (cdata.count(a) || !d.shapes.count(a)) continue;
+    if (sdata.count(a)) continue;
+    SurfData S;
+    if (surface_data(d.shapes[a], S)) {
+      SurfPeer& sp = sdata[a];
+      sp.S = S;
+      sp.surf = make_surf(S);
+      sp.bound[0] = sp.surf->UIso(S.u0); sp.bound[1] = sp.surf->UIso(S.u1);
+      sp.bound[2] = sp.surf->VIso(S.v0); sp.bound[3] = sp.surf->VIso(S.v1);
+      sp.corner[0] = sp.surf->Value(S.u0, S.v0); sp.corner[1] = sp.surf->Value(S.u1, S.v0);
+      sp.corner[2] = sp.surf->Value(S.u0, S.v1); sp.corner[3] = sp.surf->Value(S.u1, S.v1);
+      if (opt.variant == "brep") sp.face = BRepBuilderAPI_MakeFace(sp.surf, Precision::Confusion()).Face();
+      continue;
+    }
     CurveData c;
     if (!curve_data(d.shapes[a], c)) continue;
     cdata[a] = c;
@@ -136,6 +205,12 @@ int main(int argc, char** argv) {
 
   size_t nq = d.queries.size();
   std::vector<Answer> ans(nq);
+  // Surface queries: the point / ball of each query, read once (untimed).
+  std::vector<Target> targets(nq);
+  for (size_t i = 0; i < nq; ++i) {
+    std::string b = d.queries[i]["b"];
+    if (d.shapes.count(b)) targets[i] = target_of(d.shapes[b]);
+  }
   bool any_distance = false;
 
   auto compute = [&](size_t i) {
@@ -143,6 +218,56 @@ int main(int argc, char** argv) {
     Answer& r = ans[i];
     r = Answer();
     std::string op = q["op"], a = q["a"], b = q["b"];
+    if (sdata.count(a) && d.shapes.count(b) && op == "distance") {
+      const SurfPeer& sp = sdata.at(a);
+      const Target& t = targets[i];
+      if (!t.ok) { r.error = "unsupported shapes"; return; }
+      gp_Pnt P(t.p[0], t.p[1], t.p[2]);
+      try {
+        if (opt.variant == "brep") {
+          TopoDS_Vertex V = BRepBuilderAPI_MakeVertex(P).Vertex();
+          BRepExtrema_DistShapeShape ext(sp.face, V);
+          if (!ext.IsDone() || ext.NbSolution() < 1) { r.error = "not done"; return; }
+          r.ok = true;
+          r.distance = ext.Value();
+          r.candidates = ext.NbSolution();
+          r.foot = ext.PointOnShape1(1);
+          r.have_uv = ext.SupportTypeShape1(1) == BRepExtrema_IsInFace;
+          if (r.have_uv) ext.ParOnFaceS1(1, r.u, r.v);
+          return;
+        }
+        GeomAPI_ProjectPointOnSurf proj(P, sp.surf);
+        r.candidates = proj.NbPoints();
+        if (proj.NbPoints() > 0) {
+          r.ok = true;
+          r.distance = proj.LowerDistance();
+          proj.LowerDistanceParameters(r.u, r.v);
+        }
+        if (opt.variant == "proj+ends") {
+          const SurfData& S = sp.S;
+          for (int k = 0; k < 4; ++k) {
+            GeomAPI_ProjectPointOnCurve pc(P, sp.bound[k]);
+            if (pc.NbPoints() > 0 && (!r.ok || pc.LowerDistance() < r.distance)) {
+              r.ok = true;
+              r.distance = pc.LowerDistance();
+              double w = pc.LowerDistanceParameter();
+              if (k < 2) { r.u = k == 0 ? S.u0 : S.u1; r.v = w; }
+              else { r.v = k == 2 ? S.v0 : S.v1; r.u = w; }
+            }
+          }
+          const double cu[4] = {S.u0, S.u1, S.u0, S.u1}, cv[4] = {S.v0, S.v0, S.v1, S.v1};
+          for (int k = 0; k < 4; ++k) {
+            double e = P.Distance(sp.corner[k]);
+            if (!r.ok || e < r.distance) { r.ok = true; r.distance = e; r.u = cu[k]; r.v = cv[k]; }
+          }
+        }
+        if (!r.ok) r.error = "no projection";
+      } catch (const Standard_Failure& e) {
+        r.ok = false;
+        r.error = std::string("Standard_Failure: ") + (e.GetMessageString() ? e.GetMessageString() : "");
+      }
+      return;
+    }
     if (!cdata.count(a) || !d.shapes.count(b)) { r.error = "unsupported shapes"; return; }
     const CurveData& c = cdata[a];
     const Shape& sb = d.shapes.at(b);
@@ -213,6 +338,21 @@ int main(int argc, char** argv) {
     const json& q = d.queries[i];
     json o;
     if (!r.ok) { o["error"] = r.error; return o; }
+    if (sdata.count(q["a"].get<std::string>())) {
+      any_distance = true;
+      const SurfPeer& sp = sdata.at(q["a"].get<std::string>());
+      double u = r.u, v = r.v;
+      if (!r.have_uv) {
+        // BRepExtrema's foot on an edge or vertex: its (u, v) by projecting
+        // that point back (untimed; only for the reported place).
+        GeomAPI_ProjectPointOnSurf back(r.foot, sp.surf);
+        if (back.NbPoints() > 0) back.LowerDistanceParameters(u, v);
+        else { u = sp.S.u0; v = sp.S.v0; }
+      }
+      o = surface_distance_fields(sp.S, targets[i], r.distance, u, v, d.tolerance);
+      o["stats"]["candidates"] = r.candidates;
+      return o;
+    }
     const CurveData& c = cdata[q["a"].get<std::string>()];
     if (q["op"] == "distance") {
       any_distance = true;

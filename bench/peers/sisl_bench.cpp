@@ -1,6 +1,6 @@
 // SISL peer for the bezclip benchmark workloads.
 //
-//   sisl_bench FILE [--repeat N] [--tol T]
+//   sisl_bench FILE [--variant plain|bounds] [--repeat N] [--tol T]
 //
 // Curves become SISL B-spline curves: newCurve(n, order, knots, coef,
 // ikind = 2 (rational B-spline), dim, icopy = 1) with homogeneous coefficients
@@ -10,6 +10,17 @@
 // distance (curve a, point b): s1953 (all closest points and closest
 //   intervals of the curve to the point), then the global minimum over those
 //   candidates and the two end points, each evaluated with s1221.
+// distance (surface a, point or ball b), W3 W4 W5: the surface becomes a SISL
+//   surface: newSurf(nu, nv, order_u, order_v, knots_u, knots_v, coef,
+//   ikind = 2 (rational), idim = 3, icopy = 1) with homogeneous coefficients
+//   (w*x, w*y, w*z, w), u running fastest in coef. s1954 (all closest points
+//   and closest curves of the surface to the point), each candidate
+//   evaluated with s1421, the global minimum over them. For a ball: the
+//   distance to its center minus the radius.
+//   plain   (default) s1954's candidates only, plus the surface's four corners
+//           (as the curve case adds its end points).
+//   bounds  also the four boundary curves (s1439, picked once outside the
+//           timing) each run through s1953 (the curve case's call).
 // intersect (2D curve a, disk b): s1371 with idim = 2 (curve / circle), every
 //   single intersection parameter, and one point (the middle, tangent: true)
 //   per intersection curve (a stretch lying on the circle within aepsge).
@@ -26,12 +37,12 @@ extern "C" {
 
 using namespace peerbench;
 
-static const char* USAGE = "usage: sisl_bench FILE [--repeat N] [--tol T]\n";
+static const char* USAGE = "usage: sisl_bench FILE [--variant plain|bounds] [--repeat N] [--tol T]\n";
 
 struct Answer {
   bool ok = false;
   std::string error;
-  double distance = 0, param = 0;
+  double distance = 0, param = 0, u = 0, v = 0;
   std::vector<std::pair<double, bool>> params;
   int candidates = 0;
 };
@@ -49,17 +60,57 @@ static SISLCurve* make_sisl(const CurveData& c) {
   return newCurve(n, c.degree + 1, knots.data(), coef.data(), 2, c.dim, 1);
 }
 
+static SISLSurf* make_sisl_surf(const SurfData& S) {
+  int nu = S.nu(), nv = S.nv();
+  std::vector<double> coef(nu * nv * 4);
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      double* c = &coef[(j * nu + i) * 4];
+      double w = S.weights[i][j];
+      for (int a = 0; a < 3; ++a) c[a] = S.points[i][j][a] * w;
+      c[3] = w;
+    }
+  std::vector<double> ku = S.knots_u, kv = S.knots_v;
+  return newSurf(nu, nv, S.deg_u + 1, S.deg_v + 1, ku.data(), kv.data(), coef.data(), 2, 3, 1);
+}
+
+struct SislSurfPeer {
+  SurfData S;
+  SISLSurf* surf = nullptr;
+  SISLCurve* bound[4] = {nullptr, nullptr, nullptr, nullptr};  // u = u0, u1 (in v); v = v0, v1 (in u)
+};
+
 int main(int argc, char** argv) {
   Options opt = parse_args(argc, argv, USAGE);
+  if (opt.variant.empty()) opt.variant = "plain";
+  if (opt.variant != "plain" && opt.variant != "bounds") { std::cerr << USAGE; return 2; }
   Doc d = load_doc(opt.path);
   double aepsge = opt.tol > 0 ? opt.tol : d.tolerance;
   const double aepsco = 1e-15;
 
   std::map<std::string, CurveData> cdata;
   std::map<std::string, SISLCurve*> sc;
+  std::map<std::string, SislSurfPeer> ss;
   for (auto& q : d.queries) {
     std::string a = q["a"];
-    if (cdata.count(a) || !d.shapes.count(a)) continue;
+    if (cdata.count(a) || ss.count(a) || !d.shapes.count(a)) continue;
+    SurfData S;
+    if (surface_data(d.shapes[a], S)) {
+      SislSurfPeer& sp = ss[a];
+      sp.S = S;
+      sp.surf = make_sisl_surf(S);
+      if (!sp.surf) { std::cerr << "newSurf failed for " << a << "\n"; return 1; }
+      if (opt.variant == "bounds") {
+        const double par[4] = {S.u0, S.u1, S.v0, S.v1};
+        for (int k = 0; k < 4; ++k) {
+          int st = 0;
+          // s1439 idirec 1: constant first parameter (a curve in v); 2: constant second.
+          s1439(sp.surf, par[k], k < 2 ? 1 : 2, &sp.bound[k], &st);
+          if (st < 0 || !sp.bound[k]) { std::cerr << "s1439 failed for " << a << "\n"; return 1; }
+        }
+      }
+      continue;
+    }
     CurveData c;
     if (!curve_data(d.shapes[a], c)) continue;
     SISLCurve* s = make_sisl(c);
@@ -70,12 +121,83 @@ int main(int argc, char** argv) {
 
   size_t nq = d.queries.size();
   std::vector<Answer> ans(nq);
+  std::vector<Target> targets(nq);
+  for (size_t i = 0; i < nq; ++i) {
+    std::string b = d.queries[i]["b"];
+    if (d.shapes.count(b)) targets[i] = target_of(d.shapes[b]);
+  }
 
   auto compute = [&](size_t i) {
     const json& q = d.queries[i];
     Answer& r = ans[i];
     r = Answer();
     std::string op = q["op"], a = q["a"], b = q["b"];
+    if (ss.count(a) && op == "distance") {
+      const SislSurfPeer& sp = ss.at(a);
+      const SurfData& S = sp.S;
+      const Target& t = targets[i];
+      if (!t.ok) { r.error = "unsupported shapes"; return; }
+      double P[3] = {t.p[0], t.p[1], t.p[2]};
+      int jpt = 0, jcrv = 0, stat = 0;
+      double* gpar = nullptr;
+      SISLIntcurve** wcurve = nullptr;
+      s1954(sp.surf, P, 3, aepsco, aepsge, &jpt, &gpar, &jcrv, &wcurve, &stat);
+      if (stat < 0) {
+        r.error = "s1954 status " + std::to_string(stat);
+      } else {
+        double best = std::numeric_limits<double>::infinity();
+        double der[3], nrm[3];
+        int il1 = 0, il2 = 0;
+        auto consider = [&](double u, double v) {
+          int st = 0;
+          double par[2] = {u, v};
+          s1421(sp.surf, 0, par, &il1, &il2, der, nrm, &st);
+          if (st < 0) return;
+          double s2 = 0;
+          for (int k = 0; k < 3; ++k) s2 += (der[k] - P[k]) * (der[k] - P[k]);
+          if (s2 < best) { best = s2; r.u = u; r.v = v; }
+        };
+        for (int k = 0; k < jpt; ++k) consider(gpar[2 * k], gpar[2 * k + 1]);
+        for (int k = 0; k < jcrv; ++k) {
+          SISLIntcurve* ic = wcurve[k];
+          if (ic && ic->ipoint > 0) {
+            consider(ic->epar1[0], ic->epar1[1]);
+            consider(ic->epar1[2 * (ic->ipoint - 1)], ic->epar1[2 * (ic->ipoint - 1) + 1]);
+          }
+        }
+        r.candidates = jpt + jcrv;
+        consider(S.u0, S.v0); consider(S.u1, S.v0); consider(S.u0, S.v1); consider(S.u1, S.v1);
+        if (opt.variant == "bounds") {
+          for (int e = 0; e < 4; ++e) {
+            int cpt = 0, ccrv = 0, cst = 0;
+            double* cpar = nullptr;
+            SISLIntcurve** cw = nullptr;
+            s1953(sp.bound[e], P, 3, aepsco, aepsge, &cpt, &cpar, &ccrv, &cw, &cst);
+            auto on_edge = [&](double w) {
+              if (e == 0) consider(S.u0, w); else if (e == 1) consider(S.u1, w);
+              else if (e == 2) consider(w, S.v0); else consider(w, S.v1);
+            };
+            if (cst >= 0) {
+              for (int k = 0; k < cpt; ++k) on_edge(cpar[k]);
+              for (int k = 0; k < ccrv; ++k)
+                if (cw[k] && cw[k]->ipoint > 0) {
+                  on_edge(cw[k]->epar1[0]);
+                  on_edge(cw[k]->epar1[cw[k]->ipoint - 1]);
+                }
+              r.candidates += cpt + ccrv;
+            }
+            if (cpar) free(cpar);
+            if (cw) freeIntcrvlist(cw, ccrv);
+          }
+        }
+        r.ok = std::isfinite(best);
+        r.distance = std::sqrt(best);
+        if (!r.ok) r.error = "no candidate";
+      }
+      if (gpar) free(gpar);
+      if (wcurve) freeIntcrvlist(wcurve, jcrv);
+      return;
+    }
     if (!cdata.count(a) || !d.shapes.count(b)) { r.error = "unsupported shapes"; return; }
     const CurveData& c = cdata[a];
     SISLCurve* cv = sc[a];
@@ -148,6 +270,12 @@ int main(int argc, char** argv) {
     const json& q = d.queries[i];
     json o;
     if (!r.ok) { o["error"] = r.error; return o; }
+    if (ss.count(q["a"].get<std::string>())) {
+      o = surface_distance_fields(ss.at(q["a"].get<std::string>()).S, targets[i], r.distance, r.u, r.v,
+                                  d.tolerance);
+      o["stats"]["candidates"] = r.candidates;
+      return o;
+    }
     const CurveData& c = cdata[q["a"].get<std::string>()];
     if (q["op"] == "distance") {
       o["distance"] = r.distance;
@@ -171,10 +299,15 @@ int main(int argc, char** argv) {
 
   bool has_intersect = false;
   for (auto& q : d.queries) has_intersect |= q["op"] == "intersect";
-  json out = run_all(d, opt.repeat, std::string("sisl-") + SISL_PKG_VERSION + (has_intersect ? "-s1371" : "-s1953"),
+  std::string fn = has_intersect ? "-s1371" : !ss.empty() ? (opt.variant == "bounds" ? "-s1954+bounds" : "-s1954") : "-s1953";
+  json out = run_all(d, opt.repeat, std::string("sisl-") + SISL_PKG_VERSION + fn,
                      compute, emit);
   out["aepsge"] = aepsge;
   std::cout << out.dump() << "\n";
   for (auto& [k, s] : sc) freeCurve(s);
+  for (auto& [k, sp] : ss) {
+    for (auto* b : sp.bound) if (b) freeCurve(b);
+    freeSurf(sp.surf);
+  }
   return 0;
 }
