@@ -139,7 +139,9 @@ impl BallTest {
         let grow = 4.0 * (self.a.degree_u() + self.a.degree_v()) as f64 * eps;
         let a = self.a.restrict(u0, u1, v0, v1);
         let b: [Bernstein2; 3] = std::array::from_fn(|c| self.b[c].restrict(u0, u1, v0, v1));
-        let w2 = self.w2.restrict(u0, u1, v0, v1);
+        // A polynomial patch's W² is a constant: restricting it changes nothing.
+        let w2 =
+            if self.w2.coeffs().iter().all(|&c| c == self.w2.coeffs()[0]) { self.w2.clone() } else { self.w2.restrict(u0, u1, v0, v1) };
         let (am, wm) = (a.max_abs(), w2.max_abs());
         let bm: [f64; 3] = std::array::from_fn(|c| b[c].max_abs());
         let d = math::sub(origin, &self.origin);
@@ -370,6 +372,22 @@ mod tests {
         let o = [-0.4, 0.3, 0.2];
         let derived = root.restrict(0.25, 0.5, 0.5, 1.0, &o);
         let fresh = BallTest::new(&sub, &o);
+        let close = |x: &Bernstein2, y: &Bernstein2, err: f64| x.coeffs().iter().zip(y.coeffs()).all(|(a, b)| (a - b).abs() <= err + 1e-14);
+        assert!(close(&derived.a, &fresh.a, derived.a_err + fresh.a_err));
+        for c in 0..3 {
+            assert!(close(&derived.b[c], &fresh.b[c], derived.b_err[c] + fresh.b_err[c]));
+        }
+        assert!(close(&derived.w2, &fresh.w2, derived.w2_err + fresh.w2_err));
+    }
+
+    #[test]
+    fn a_derived_test_of_a_polynomial_patch_is_the_fresh_one() {
+        let pts: Vec<Vec<Vec3>> =
+            (0..4).map(|i| (0..4).map(|j| [i as f64 * 0.5, j as f64 * 0.4, ((i * 5 + j * 3) % 4) as f64 * 0.2]).collect()).collect();
+        let p = RationalBezierSurface::new(&pts, None);
+        let o = [0.3, 0.5, 0.1];
+        let derived = BallTest::new(&p, &[0.1, -0.2, 0.3]).restrict(0.5, 0.75, 0.25, 0.5, &o);
+        let fresh = BallTest::new(&p.restrict(0.5, 0.75, 0.25, 0.5), &o);
         let close = |x: &Bernstein2, y: &Bernstein2, err: f64| x.coeffs().iter().zip(y.coeffs()).all(|(a, b)| (a - b).abs() <= err + 1e-14);
         assert!(close(&derived.a, &fresh.a, derived.a_err + fresh.a_err));
         for c in 0..3 {
