@@ -81,27 +81,9 @@ impl Bernstein2 {
 
     /// p restricted to \[u0, u1\] × \[v0, v1\], reparametrized to \[0, 1\]².
     pub fn restrict(&self, u0: f64, u1: f64, v0: f64, v1: f64) -> Bernstein2 {
-        let (m, n) = (self.degree_u, self.degree_v);
-        let nv = n + 1;
-        let mut c = self.coeffs.clone();
-        if v0 > 0.0 || v1 < 1.0 {
-            for i in 0..=m {
-                super::restrict_in_place(&mut c[i * nv..(i + 1) * nv], v0, v1);
-            }
-        }
-        if u0 > 0.0 || u1 < 1.0 {
-            let mut col = vec![0.0; m + 1];
-            for j in 0..nv {
-                for i in 0..=m {
-                    col[i] = c[i * nv + j];
-                }
-                super::restrict_in_place(&mut col, u0, u1);
-                for i in 0..=m {
-                    c[i * nv + j] = col[i];
-                }
-            }
-        }
-        Bernstein2 { degree_u: m, degree_v: n, coeffs: c }
+        let mut r = self.clone();
+        r.restrict_in_place(u0, u1, v0, v1);
+        r
     }
 
     /// ∂p/∂u at degrees (m - 1, n).
