@@ -15,6 +15,9 @@ use bezclip::query::{IntersectResult, QueryOptions, QueryStats};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+mod support;
+use support::{dot, sub};
+
 type V3 = [f64; 3];
 
 // ---------------------------------------------------------------------------
@@ -110,12 +113,6 @@ impl Rb {
     }
 }
 
-fn sub(a: &V3, b: &V3) -> V3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn dot(a: &V3, b: &V3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
 fn dist(a: &V3, b: &V3) -> f64 {
     dot(&sub(a, b), &sub(a, b)).sqrt()
 }

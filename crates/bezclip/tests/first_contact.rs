@@ -24,31 +24,12 @@ use bezclip::query::{QueryOptions, QueryStats};
 use bezclip::shape::{Ball, Metaballs, Plane, Point, Shape, Sphere, SweptSphere, TriangleMesh};
 use bezclip::surface::{RationalBezierSurface, Surface};
 
+mod support;
+use support::{add, cross, dist, dot, norm, scale, sub};
+
 type V = [f64; 3];
 
 const TOL: f64 = 1e-9;
-
-fn sub(a: &V, b: &V) -> V {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn add(a: &V, b: &V) -> V {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-fn scale(a: &V, s: f64) -> V {
-    [a[0] * s, a[1] * s, a[2] * s]
-}
-fn dot(a: &V, b: &V) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn cross(a: &V, b: &V) -> V {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-}
-fn norm(a: &V) -> f64 {
-    dot(a, a).sqrt()
-}
-fn dist(a: &V, b: &V) -> f64 {
-    norm(&sub(a, b))
-}
 
 fn first_contact(swept: &SweptSphere, b: &Shape, tol: f64) -> FirstContactResult {
     let mut stats = QueryStats::default();

@@ -20,6 +20,9 @@ use bezclip::shape::{Ball, Ellipsoid, Metaballs, Sphere};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+mod support;
+use support::{dot, sub};
+
 type V = [f64; 3];
 
 const TOL: f64 = 1e-9;
@@ -62,12 +65,6 @@ impl RefCurve {
     }
 }
 
-fn sub(a: &V, b: &V) -> V {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn dot(a: &V, b: &V) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
 fn dist(a: &V, b: &V) -> f64 {
     dot(&sub(a, b), &sub(a, b)).sqrt()
 }

@@ -12,16 +12,13 @@ use bezclip::query::{QueryOptions, QueryStats};
 use bezclip::shape::{Plane, Shape};
 use bezclip::surface::{RationalBezierSurface, Surface};
 
+mod support;
+use support::{dot, sub};
+
 type V = [f64; 3];
 
 const TOL: f64 = 1e-9;
 
-fn dot(a: &V, b: &V) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn sub(a: &V, b: &V) -> V {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
 fn dist(a: &V, b: &V) -> f64 {
     dot(&sub(a, b), &sub(a, b)).sqrt()
 }

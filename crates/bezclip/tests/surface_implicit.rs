@@ -33,20 +33,11 @@ use bezclip::surface::{RationalBezierSurface, Surface, SurfacePatch};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+mod support;
+use support::{dist, dot, norm, sub};
+
 type V3 = [f64; 3];
 
-fn sub(a: &V3, b: &V3) -> V3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn dot(a: &V3, b: &V3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn norm(a: &V3) -> f64 {
-    dot(a, a).sqrt()
-}
-fn dist(a: &V3, b: &V3) -> f64 {
-    norm(&sub(a, b))
-}
 fn unit(a: &V3) -> V3 {
     let l = norm(a);
     [a[0] / l, a[1] / l, a[2] / l]

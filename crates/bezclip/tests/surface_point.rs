@@ -27,20 +27,10 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::time::Instant;
 
-type V3 = [f64; 3];
+mod support;
+use support::{dist, dot, norm, sub};
 
-fn sub(a: &V3, b: &V3) -> V3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn dot(a: &V3, b: &V3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn norm(a: &V3) -> f64 {
-    dot(a, a).sqrt()
-}
-fn dist(a: &V3, b: &V3) -> f64 {
-    norm(&sub(a, b))
-}
+type V3 = [f64; 3];
 
 // ---------------------------------------------------------------------------
 // The reference: a patch by direct sums.

@@ -32,34 +32,13 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde_json::{json, Value};
 
+mod support;
+use support::{add, cross, dist, dot, norm, scale, sub, unit};
+
 type V = [f64; 3];
 
 const TOL: f64 = 1e-9;
 
-fn sub(a: &V, b: &V) -> V {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn add(a: &V, b: &V) -> V {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-fn scale(a: &V, s: f64) -> V {
-    [a[0] * s, a[1] * s, a[2] * s]
-}
-fn dot(a: &V, b: &V) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn cross(a: &V, b: &V) -> V {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-}
-fn norm(a: &V) -> f64 {
-    dot(a, a).sqrt()
-}
-fn dist(a: &V, b: &V) -> f64 {
-    norm(&sub(a, b))
-}
-fn unit(a: &V) -> V {
-    scale(a, 1.0 / norm(a))
-}
 fn binom(n: usize, k: usize) -> f64 {
     (0..k).fold(1.0, |acc, i| acc * (n - i) as f64 / (i + 1) as f64)
 }
