@@ -2,7 +2,9 @@
 //!
 //! - primary rays of a 256 × 192 image of the Utah teapot's 32 bicubic
 //!   patches (`fixtures/teapot/teapot.json`, Newell's public-domain control
-//!   points) on one core and on all cores (throughput in rays/s);
+//!   points): on whole patches on one core, then on the ray pieces of
+//!   `PreparedSurface::for_many_rays` on one core and on all cores
+//!   (throughput in rays/s);
 //! - metaball rays (8 balls; throughput in ball support intervals crossed);
 //! - ray marching against clipping on the same rays (the sphere of eight
 //!   rational octants); the step counts are printed once before timing.
@@ -91,15 +93,18 @@ fn unit(d: [f64; 3]) -> [f64; 3] {
 
 fn bench(c: &mut Criterion) {
     // Teapot primary rays.
-    let s = PreparedSurface::new(&teapot());
+    let whole = PreparedSurface::new(&teapot());
+    let s = PreparedSurface::for_many_rays(&teapot());
     let cam = teapot_camera();
     let opts = QueryOptions::with_tolerance(1e-9);
     let n_rays = (cam.width * cam.height) as u64;
     let hit = cast_rows(&s, &cam, 0..cam.height, &opts);
-    eprintln!("teapot image: {} rays, {hit} hits", n_rays);
+    assert_eq!(hit, cast_rows(&whole, &cam, 0..cam.height, &opts), "pieces and whole patches see the same image");
+    eprintln!("teapot image: {} rays, {hit} hits; {} ray pieces of 32 patches", n_rays, s.patches().len());
     let mut g = c.benchmark_group("teapot_primary_rays");
     g.throughput(Throughput::Elements(n_rays));
     g.sample_size(10);
+    g.bench_function("one_core_whole_patches", |b| b.iter(|| black_box(cast_rows(&whole, &cam, 0..cam.height, &opts))));
     g.bench_function("one_core", |b| b.iter(|| black_box(cast_rows(&s, &cam, 0..cam.height, &opts))));
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     g.bench_function(format!("all_cores_{threads}"), |b| {

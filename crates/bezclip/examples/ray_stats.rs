@@ -1,5 +1,5 @@
 //! Prints the clipping counts and the time per ray of a primary-ray image of
-//! the teapot (one core): `cargo run --release -p bezclip --example ray_stats`.
+//! the teapot (one core), on whole patches and on ray pieces: `cargo run --release -p bezclip --example ray_stats [whole|pieces]`.
 #![allow(missing_docs)]
 use bezclip::query::raycast::raycast_surface::PreparedSurface;
 use bezclip::query::{QueryOptions, QueryStats};
@@ -17,7 +17,19 @@ fn main() {
             _ => vec![],
         })
         .collect();
-    let s = PreparedSurface::new(&Surface::new(patches));
+    let surface = Surface::new(patches);
+    // `whole` or `pieces` alone (for a profiler); both by default.
+    let only = std::env::args().nth(1);
+    if only.as_deref() != Some("pieces") {
+        run("whole patches", &PreparedSurface::new(&surface));
+    }
+    if only.as_deref() != Some("whole") {
+        run("ray pieces", &PreparedSurface::for_many_rays(&surface));
+    }
+}
+
+/// Casts the image at `s` and prints the time and the counts.
+fn run(name: &str, s: &PreparedSurface) {
     let cam = Camera { eye: [6.5, -8.0, 5.5], look_at: [0.2, 0.0, 1.4], up: [0.0, 0.0, 1.0], fov_deg: 32.0, width: 256, height: 192 };
     let opts = QueryOptions::with_tolerance(1e-9);
     let mut st = QueryStats::default();
@@ -32,7 +44,8 @@ fn main() {
     }
     let n = (cam.width * cam.height) as f64;
     println!(
-        "{} rays in {:?}: {:.2} µs a ray; {hits} hits; per ray {:.2} clips, {:.2} subdivisions, {:.2} Newton steps",
+        "{name} ({} patches): {} rays in {:?}: {:.2} µs a ray; {hits} hits; per ray {:.2} clips, {:.2} subdivisions, {:.2} Newton steps",
+        s.patches().len(),
         n,
         t.elapsed(),
         t.elapsed().as_secs_f64() * 1e6 / n,

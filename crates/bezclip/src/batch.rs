@@ -342,7 +342,7 @@ impl Model {
     /// each mesh of a mesh model): build it once per batch.
     pub fn prepare_rays(&self) -> ModelRays<'_> {
         let prepared = match &self.faces {
-            Faces::Surfaces { merged, .. } => RayTargets::Surface(PreparedSurface::new(merged)),
+            Faces::Surfaces { merged, .. } => RayTargets::Surface(PreparedSurface::for_many_rays(merged)),
             Faces::Meshes(ms) => RayTargets::Meshes(ms.iter().map(PreparedMesh::new).collect()),
             Faces::Curves(_) | Faces::Metaballs(_) => RayTargets::Direct,
         };

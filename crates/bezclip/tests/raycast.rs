@@ -14,6 +14,7 @@
 //! - the document: `all` validated, the result fields written.
 
 use bezclip::query::raycast::march::{distance_lower_bound, march};
+use bezclip::query::raycast::raycast_surface::PreparedSurface;
 use bezclip::query::raycast::{raycast, RaycastResult, UnitRay};
 use bezclip::query::{QueryOptions, QueryStats};
 use bezclip::shape::{Ball, Metaballs, Plane, Ray, Shape, Sphere, TriangleMesh};
@@ -170,18 +171,27 @@ fn a_grazing_ray_touches_the_octant_once() {
         // ... hence within sqrt(2·r·2·tol) of the touching point along the ray.
         assert!((h.distance - 2.0).abs() <= (4.0 * TOL).sqrt() * 1.01, "{}", h.distance);
     }
-    // Random touching points and tangent directions, away from the octant's edges.
+    // Random touching points and tangent directions, away from the octant's
+    // edges, on the whole patch and on its ray pieces (where a touching may
+    // fall on a seam between pieces).
+    let Shape::Surface(s) = &surf else { unreachable!() };
+    let pieces = PreparedSurface::for_many_rays(s);
     let mut rng = ChaCha8Rng::seed_from_u64(13);
     for _ in 0..40 {
         let q = unit(&[rng.gen_range(0.2..1.0), rng.gen_range(0.2..1.0), rng.gen_range(0.2..1.0)]);
         let r = [rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0)];
         let d = unit(&[r[0] - dot(&r, &q) * q[0], r[1] - dot(&r, &q) * q[1], r[2] - dot(&r, &q) * q[2]]);
         let o = at(&q, &d, -2.0);
-        let hits = cast(Ray { origin: o, direction: d }, &surf, TOL, true).all.unwrap();
-        assert_eq!(hits.len(), 1, "q {q:?} d {d:?}: {hits:?}");
-        assert_eq!(hits[0].at.tangent, Some(true));
-        assert!((norm(&hits[0].at.point) - 1.0).abs() <= TOL);
-        assert!((hits[0].distance - 2.0).abs() <= (4.0 * TOL).sqrt() * 1.01, "{}", hits[0].distance);
+        let whole = cast(Ray { origin: o, direction: d }, &surf, TOL, true).all.unwrap();
+        let cut = pieces
+            .hits(&UnitRay { origin: o, direction: d }, true, &QueryOptions::with_tolerance(TOL), &mut QueryStats::default())
+            .unwrap();
+        for hits in [whole, cut] {
+            assert_eq!(hits.len(), 1, "q {q:?} d {d:?}: {hits:?}");
+            assert_eq!(hits[0].at.tangent, Some(true));
+            assert!((norm(&hits[0].at.point) - 1.0).abs() <= TOL);
+            assert!((hits[0].distance - 2.0).abs() <= (4.0 * TOL).sqrt() * 1.01, "{}", hits[0].distance);
+        }
     }
     // Just outside: no hit; just inside (by 100 tol): two crossings.
     let d = unit(&[1.0, -1.0, 0.0]);
@@ -196,6 +206,7 @@ fn a_grazing_ray_touches_the_octant_once() {
 
 #[test]
 fn all_hits_through_the_sphere_model_are_sorted_and_once() {
+    let pieces = PreparedSurface::for_many_rays(&sphere_model());
     let model = Shape::Surface(sphere_model());
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     let mut rays: Vec<(V3, V3)> = vec![
@@ -225,6 +236,14 @@ fn all_hits_through_the_sphere_model_are_sorted_and_once() {
         let f = cast(Ray { origin: o, direction: d }, &model, TOL, false);
         assert!((f.first.unwrap().distance - want[0]).abs() <= TOL);
         assert!(f.all.is_none());
+        // The ray pieces (poles and seams inside the octants too) agree.
+        let cut = pieces
+            .hits(&UnitRay { origin: o, direction: d }, true, &QueryOptions::with_tolerance(TOL), &mut QueryStats::default())
+            .unwrap();
+        assert_eq!(cut.len(), want.len(), "pieces: o={o:?} d={d:?}: {cut:?} vs {want:?}");
+        for (g, w) in cut.iter().zip(&want) {
+            assert!((g.distance - w).abs() <= TOL, "pieces: o={o:?} d={d:?}: {} vs {w}", g.distance);
+        }
     }
 }
 
@@ -535,7 +554,11 @@ fn random_rational_bicubics_against_a_tessellation_polished_by_newton() {
             })
             .collect();
         let w: Vec<Vec<f64>> = (0..4).map(|_| (0..4).map(|_| rng.gen_range(0.5..2.0)).collect()).collect();
-        let surf = Shape::Surface(Surface::from_bezier(RationalBezierSurface::new(&p, Some(&w))));
+        let surface = Surface::from_bezier(RationalBezierSurface::new(&p, Some(&w)));
+        // The ray pieces of many-ray use (a single patch: 8 × 8 pieces).
+        let pieces = PreparedSurface::for_many_rays(&surface);
+        assert!(pieces.patches().len() > 1);
+        let surf = Shape::Surface(surface);
         let k = 96;
         let grid: Vec<Vec<V3>> =
             (0..=k).map(|i| (0..=k).map(|j| direct_eval(&p, &w, i as f64 / k as f64, j as f64 / k as f64)).collect()).collect();
@@ -615,17 +638,22 @@ fn random_rational_bicubics_against_a_tessellation_polished_by_newton() {
             }
             exact.sort_by(|a, b| a.0.total_cmp(&b.0));
             let r = cast(Ray { origin: o, direction: d }, &surf, TOL, true);
-            let got = r.all.unwrap();
-            assert_eq!(
-                got.len(),
-                exact.len(),
-                "case {case}: o={o:?} d={d:?}: {:?} vs {exact:?}",
-                got.iter().map(|h| h.distance).collect::<Vec<_>>()
-            );
-            for (g, e) in got.iter().zip(&exact) {
-                assert!((g.distance - e.0).abs() <= TOL, "case {case}: {} vs {}", g.distance, e.0);
-                assert!((g.at.param[0] - e.1).abs() <= 1e-7 && (g.at.param[1] - e.2).abs() <= 1e-7);
-                assert_eq!(g.at.tangent, Some(false));
+            let whole = r.all.unwrap();
+            let cut = pieces
+                .hits(&UnitRay { origin: o, direction: d }, true, &QueryOptions::with_tolerance(TOL), &mut QueryStats::default())
+                .unwrap();
+            for (got, how) in [(whole, "whole"), (cut, "pieces")] {
+                assert_eq!(
+                    got.len(),
+                    exact.len(),
+                    "case {case} ({how}): o={o:?} d={d:?}: {:?} vs {exact:?}",
+                    got.iter().map(|h| h.distance).collect::<Vec<_>>()
+                );
+                for (g, e) in got.iter().zip(&exact) {
+                    assert!((g.distance - e.0).abs() <= TOL, "case {case} ({how}): {} vs {}", g.distance, e.0);
+                    assert!((g.at.param[0] - e.1).abs() <= 1e-7 && (g.at.param[1] - e.2).abs() <= 1e-7, "case {case} ({how})");
+                    assert_eq!(g.at.tangent, Some(false), "case {case} ({how})");
+                }
             }
             compared += 1;
             hits += exact.len();

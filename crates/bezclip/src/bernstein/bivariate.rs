@@ -315,22 +315,11 @@ impl Bernstein2 {
         Bernstein2::new(m, n - 1, c)
     }
 
-    /// (p, ∂p/∂u, ∂p/∂v) at (u, v) in one pass, without forming the
-    /// derivative nets: de Casteljau with derivative along each row (in v),
-    /// then along the column of row values (p, p_u) and of row derivatives
-    /// (p_v).
+    /// (p, ∂p/∂u, ∂p/∂v) at (u, v), without forming the derivative nets:
+    /// the net summed against the basis and its derivative in each
+    /// direction ([`TensorBasis`]).
     pub fn eval_with_gradient(&self, u: f64, v: f64) -> (f64, f64, f64) {
-        let m = self.degree_u;
-        let mut vals = super::Coeffs::with_capacity(m + 1);
-        let mut dvs = super::Coeffs::with_capacity(m + 1);
-        for i in 0..=m {
-            let (p, dp) = eval_slice_with_derivative(self.row(i), v);
-            vals.push(p);
-            dvs.push(dp);
-        }
-        let (p, pu) = eval_slice_with_derivative(&vals, u);
-        let pv = super::eval_coeffs(&dvs, u);
-        (p, pu, pv)
+        TensorBasis::new(self.degree_u, self.degree_v, u, v).eval_with_gradient(&self.coeffs)
     }
 
     /// (p, p_u, p_v, p_uu, p_uv, p_vv) at (u, v) in one pass: de Casteljau
@@ -584,20 +573,45 @@ fn eval_slice_second(c: &[f64], t: f64) -> [f64; 3] {
     [s * a0 + t * a1, nf * (a1 - a0), nf * (nf - 1.0) * (b[2] - 2.0 * b[1] + b[0])]
 }
 
-/// (p(t), p'(t)) of a coefficient slice by one de Casteljau pass.
-fn eval_slice_with_derivative(c: &[f64], t: f64) -> (f64, f64) {
-    let n = c.len() - 1;
-    if n == 0 {
-        return (c[0], 0.0);
+/// The tensor-product Bernstein basis and its first derivatives at one
+/// point (u, v): B_i^m(u), B_i^m'(u), B_j^n(v), B_j^n'(v). Evaluating
+/// several nets of degrees (m, n) at the same point (the numerators and
+/// the weight of a patch, the two plane functions of a ray) shares it:
+/// each net then costs 3 (m + 1)(n + 1) multiply-adds. The basis comes
+/// from de Casteljau's triangle (every term in \[0, 1\] for u, v in
+/// \[0, 1\]), so a value errs by a few (m + n) ulps of Σ |c_ij| B_i B_j.
+#[derive(Clone, Debug)]
+pub struct TensorBasis {
+    bu: Coeffs,
+    du: Coeffs,
+    bv: Coeffs,
+    dv: Coeffs,
+}
+
+impl TensorBasis {
+    /// The basis of degrees (m, n) at (u, v) (any real u, v).
+    pub fn new(m: usize, n: usize, u: f64, v: f64) -> Self {
+        let (bu, du) = super::basis_with_derivative(m, u);
+        let (bv, dv) = super::basis_with_derivative(n, v);
+        Self { bu, du, bv, dv }
     }
-    let s = 1.0 - t;
-    let mut b = super::Coeffs::from_slice(c);
-    for r in (2..=n).rev() {
-        for k in 0..r {
-            b[k] = s * b[k] + t * b[k + 1];
+
+    /// (p, ∂p/∂u, ∂p/∂v) of the row-major net `c` of the basis's degrees.
+    pub fn eval_with_gradient(&self, c: &[f64]) -> (f64, f64, f64) {
+        let nv = self.bv.len();
+        let (mut p, mut pu, mut pv) = (0.0, 0.0, 0.0);
+        for ((row, bu), du) in c.chunks_exact(nv).zip(&self.bu).zip(&self.du) {
+            let (mut r, mut rv) = (0.0, 0.0);
+            for ((x, bv), dv) in row.iter().zip(&self.bv).zip(&self.dv) {
+                r += bv * x;
+                rv += dv * x;
+            }
+            p += bu * r;
+            pu += du * r;
+            pv += bu * rv;
         }
+        (p, pu, pv)
     }
-    (s * b[0] + t * b[1], n as f64 * (b[1] - b[0]))
 }
 
 /// N_u·W - N·W_u: the numerator of ∂(N/W)/∂u (the bivariate quotient rule;

@@ -319,6 +319,38 @@ pub fn eval_coeffs_with_derivative(c: &[f64], t: f64) -> (f64, f64) {
     (v * s + tk * t * c[n], n as f64 * d)
 }
 
+/// The Bernstein basis of degree n at t and its derivative:
+/// (B_0^n(t), …, B_n^n(t)) and (B_0^n'(t), …) with
+/// B_i^n' = n (B_{i-1}^{n-1} - B_i^{n-1}), from de Casteljau's triangle
+/// B_i^r = (1 - t) B_i^{r-1} + t B_{i-1}^{r-1} (any real t; every term
+/// in \[0, 1\] for t in \[0, 1\]).
+pub fn basis_with_derivative(n: usize, t: f64) -> (Coeffs, Coeffs) {
+    let s = 1.0 - t;
+    let mut b: Coeffs = smallvec::smallvec![0.0; n + 1];
+    b[0] = 1.0;
+    // Level n - 1 (the derivative's basis), highest index first in place.
+    for r in 1..n {
+        for i in (1..=r).rev() {
+            b[i] = s * b[i] + t * b[i - 1];
+        }
+        b[0] *= s;
+    }
+    let mut d: Coeffs = smallvec::smallvec![0.0; n + 1];
+    if n > 0 {
+        let nf = n as f64;
+        for i in 0..=n {
+            let lo = if i > 0 { b[i - 1] } else { 0.0 };
+            let hi = if i < n { b[i] } else { 0.0 };
+            d[i] = nf * (lo - hi);
+        }
+        for i in (1..=n).rev() {
+            b[i] = s * b[i] + t * b[i - 1];
+        }
+        b[0] *= s;
+    }
+    (b, d)
+}
+
 /// (p(t), p'(t)) from one de Casteljau pass (any degree, any t).
 fn de_casteljau_with_derivative(c: &[f64], t: f64) -> (f64, f64) {
     let n = c.len() - 1;
@@ -566,6 +598,24 @@ mod tests {
         }
         let s = p.sub(&q);
         assert!((s.eval(0.37) - (p.eval(0.37) - q.eval(0.37))).abs() < 1e-13);
+    }
+
+    #[test]
+    fn basis_matches_the_binomial_formula() {
+        for n in 0..8usize {
+            for t in [-0.3, 0.0, 0.2, 0.5, 0.77, 1.0, 1.4] {
+                let (b, d) = basis_with_derivative(n, t);
+                for i in 0..=n {
+                    let c = binomial(n, i);
+                    let exact = c * t.powi(i as i32) * (1.0 - t).powi((n - i) as i32);
+                    // d/dt of C t^i (1-t)^(n-i), term by term.
+                    let a = if i > 0 { i as f64 * t.powi(i as i32 - 1) * (1.0 - t).powi((n - i) as i32) } else { 0.0 };
+                    let e = if i < n { (n - i) as f64 * t.powi(i as i32) * (1.0 - t).powi((n - i) as i32 - 1) } else { 0.0 };
+                    assert!((b[i] - exact).abs() <= 1e-13 * (1.0 + exact.abs()), "n {n} i {i} t {t}");
+                    assert!((d[i] - c * (a - e)).abs() <= 1e-12 * (1.0 + (c * (a - e)).abs()), "n {n} i {i} t {t}");
+                }
+            }
+        }
     }
 
     #[test]

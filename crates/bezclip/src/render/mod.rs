@@ -291,7 +291,7 @@ pub fn render(scene: &Scene, threads: usize) -> (Image, RenderStats) {
         }
         let colour = PALETTE[k % PALETTE.len()];
         match shape {
-            Shape::Surface(s) if !s.patches.is_empty() => targets.push((Target::Surface(PreparedSurface::new(s)), colour)),
+            Shape::Surface(s) if !s.patches.is_empty() => targets.push((Target::Surface(PreparedSurface::for_many_rays(s)), colour)),
             Shape::TriangleMesh(m) => targets.push((Target::Mesh(PreparedMesh::new(m)), colour)),
             Shape::Metaballs(_) | Shape::Sphere(_) | Shape::Plane(_) => targets.push((Target::Other(shape), colour)),
             _ => {}

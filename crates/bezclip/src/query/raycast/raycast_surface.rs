@@ -55,13 +55,18 @@
 //! [`PreparedSurface`] keeps each patch's numerators and a BVH of the
 //! control-net boxes (`bvh`, private to the ray module); the patches are visited nearest box
 //! first, and a first-hit query skips boxes beyond the best hit.
+//! [`PreparedSurface::for_many_rays`] first cuts each patch into pieces
+//! (exact restrictions) small beside the model ([`RAY_PIECES_ACROSS`]):
+//! their boxes are tighter, so fewer rays enter a box they miss, and a
+//! nearly flat piece clips to a hit in a round or two. The pieces keep the
+//! patch's parameters.
 //!
 //! Reference: T. Nishita, T. W. Sederberg, M. Kakimoto, "Ray tracing
 //! trimmed rational surface patches", SIGGRAPH 1990, doi:10.1145/97880.97916.
 
 use super::bvh::Bvh;
 use super::{finish_hits, inverse_direction, ray_box, RayHit, UnitRay, MERGE_TOLERANCES};
-use crate::bernstein::bivariate::{net_mean_gradient, restrict_net_u_in_place, restrict_net_v_in_place, Bernstein2};
+use crate::bernstein::bivariate::{net_mean_gradient, restrict_net_u_in_place, restrict_net_v_in_place, TensorBasis};
 use crate::bernstein::{coeff_bounds, Coeffs};
 use crate::clip::bivariate::{clip_envelope, PARAM_TOL_FLOOR};
 use crate::clip::{SolveError, MIN_CLIP_REDUCTION, ROUNDOFF_ULPS};
@@ -93,6 +98,17 @@ pub const RAY_POLISH_STEPS: usize = 1 << 3;
 /// touching: the ray is tangent to the surface to about the square root of
 /// double precision, where a crossing and a touching cannot be told apart.
 pub const GRAZING_COS: f64 = 1e-7;
+
+/// [`PreparedSurface::for_many_rays`] cuts patches into pieces whose
+/// control polygons (along u and along v) are at most this fraction's
+/// inverse of the model's box diagonal long: on the teapot 1,024 pieces of
+/// 32 patches, a third fewer instructions a ray than whole patches (16
+/// and 24 pieces across gave 560 and 1,024 pieces, 28 % and 33 % fewer; 32
+/// across hardly more).
+pub const RAY_PIECES_ACROSS: f64 = 24.0;
+
+/// Most pieces a patch is cut into along u or along v for rays.
+pub const MAX_RAY_PIECES_PER_SIDE: usize = 8;
 
 /// The roundoff with which d_k's coefficients are formed, in ulps of
 /// max Σ_c |X_c| + |n_k·O|·max W, per unit of degree.
@@ -140,9 +156,10 @@ impl PreparedPatch {
     /// roundoff alone, see the module doc).
     fn plane_function(&self, normal: &Vec3, origin: &Vec3) -> (Net, f64) {
         let off = math::dot(normal, origin);
-        let c: Net = (0..self.w.len())
-            .map(|k| normal[0] * self.x[0][k] + normal[1] * self.x[1][k] + normal[2] * self.x[2][k] - off * self.w[k])
-            .collect();
+        let mut c = Net::from_elem(0.0, self.w.len());
+        for (k, ck) in c.iter_mut().enumerate() {
+            *ck = normal[0] * self.x[0][k] + normal[1] * self.x[1][k] + normal[2] * self.x[2][k] - off * self.w[k];
+        }
         let roundoff = FORMATION_ULPS * f64::EPSILON * (self.m + self.n + 2) as f64 * (self.max_x + off.abs() * self.max_w);
         (c, roundoff)
     }
@@ -156,7 +173,15 @@ impl PreparedPatch {
         stats: &mut QueryStats,
         out: &mut Vec<RayHit>,
     ) -> Result<(), QueryError> {
+        // d₁ one-signed (beyond its roundoff) proves a miss before d₂ is formed.
+        let one_signed = |d: &[f64], t: f64| {
+            let (lo, hi) = coeff_bounds(d);
+            lo > t + net_roundoff(d, self.m, self.n) || hi < -(t + net_roundoff(d, self.m, self.n))
+        };
         let (d1, t1) = self.plane_function(&frame[0], &ray.origin);
+        if one_signed(&d1, t1) {
+            return Ok(());
+        }
         let (d2, t2) = self.plane_function(&frame[1], &ray.origin);
         let vanish = |d: &[f64], t: f64| d.iter().all(|x| x.abs() <= t);
         if vanish(&d1, t1) || vanish(&d2, t2) {
@@ -167,9 +192,7 @@ impl PreparedPatch {
         if candidates.is_empty() {
             return Ok(());
         }
-        let d1 = Bernstein2::new(self.m, self.n, d1.to_vec());
-        let d2 = Bernstein2::new(self.m, self.n, d2.to_vec());
-        let polished: Vec<Polished> = candidates.iter().map(|c| polish(&d1, &d2, c, ptol, stats)).collect();
+        let polished: Vec<Polished> = candidates.iter().map(|c| polish([&d1, &d2], self.m, self.n, c, ptol, stats)).collect();
         for comp in components(&candidates, ptol) {
             let best = comp
                 .iter()
@@ -198,20 +221,20 @@ impl PreparedPatch {
         Ok(())
     }
 
-    /// S(u, v) and the unit S_u × S_v there, from one pass of
-    /// [`Bernstein2::eval_with_gradient`] over X_c and W (S_u ∝ X_u W - X W_u);
-    /// at a degenerate point (a pole) the normal is taken a little toward
-    /// the patch center, and is zero if it stays degenerate.
+    /// S(u, v) and the unit S_u × S_v there, from one [`TensorBasis`] over
+    /// X_c and W (S_u ∝ X_u W - X W_u); at a degenerate point (a pole) the
+    /// normal is taken a little toward the patch center, and is zero if it
+    /// stays degenerate.
     fn point_and_normal(&self, u: f64, v: f64) -> (Vec3, Vec3) {
-        let b = &self.patch.bezier;
         let mut point = [0.0; 3];
         for k in 0..4 {
             let h = [0.0, 1e-9, 1e-6, 1e-3][k];
             let (uu, vv) = (u + h * (0.5 - u), v + h * (0.5 - v));
-            let (w, wu, wv) = b.weight().eval_with_gradient(uu, vv);
+            let basis = TensorBasis::new(self.m, self.n, uu, vv);
+            let (w, wu, wv) = basis.eval_with_gradient(&self.w);
             let (mut su, mut sv) = ([0.0; 3], [0.0; 3]);
             for c in 0..3 {
-                let (x, xu, xv) = b.numerators()[c].eval_with_gradient(uu, vv);
+                let (x, xu, xv) = basis.eval_with_gradient(&self.x[c]);
                 if k == 0 {
                     point[c] = x / w;
                 }
@@ -439,13 +462,14 @@ struct Polished {
 /// Newton's method on (d₁, d₂) from the cell's center; settled when a step
 /// falls below a sixteenth of the parameter tolerance inside the cell
 /// (widened by two tolerances).
-fn polish(d1: &Bernstein2, d2: &Bernstein2, c: &Candidate, ptol: [f64; 2], stats: &mut QueryStats) -> Polished {
+fn polish(d: [&[f64]; 2], m: usize, n: usize, c: &Candidate, ptol: [f64; 2], stats: &mut QueryStats) -> Polished {
     let (cu, cv) = (0.5 * (c.u[0] + c.u[1]), 0.5 * (c.v[0] + c.v[1]));
     let (mut u, mut v) = (cu, cv);
     let mut settled = false;
     for _ in 0..RAY_POLISH_STEPS {
-        let (f, fu, fv) = d1.eval_with_gradient(u, v);
-        let (g, gu, gv) = d2.eval_with_gradient(u, v);
+        let basis = TensorBasis::new(m, n, u, v);
+        let (f, fu, fv) = basis.eval_with_gradient(d[0]);
+        let (g, gu, gv) = basis.eval_with_gradient(d[1]);
         let det = fu * gv - fv * gu;
         if det == 0.0 || !det.is_finite() {
             break;
@@ -468,7 +492,8 @@ fn polish(d1: &Bernstein2, d2: &Bernstein2, c: &Candidate, ptol: [f64; 2], stats
         (u, v, settled) = (cu, cv, false);
     }
     let (u, v) = (u.clamp(0.0, 1.0), v.clamp(0.0, 1.0));
-    let residual = d1.eval(u, v).abs() + d2.eval(u, v).abs();
+    let basis = TensorBasis::new(m, n, u, v);
+    let residual = basis.eval_with_gradient(d[0]).0.abs() + basis.eval_with_gradient(d[1]).0.abs();
     Polished { u, v, settled, residual }
 }
 
@@ -502,6 +527,21 @@ fn components(c: &[Candidate], ptol: [f64; 2]) -> Vec<Vec<usize>> {
     groups.into_values().collect()
 }
 
+/// Pieces along u and along v for [`PreparedSurface::for_many_rays`]: the
+/// longest control polygon of the net's columns (along u) and rows (along
+/// v) over the piece length `piece`, rounded up, between 1 and
+/// [`MAX_RAY_PIECES_PER_SIDE`].
+fn ray_piece_counts(b: &crate::surface::RationalBezierSurface, piece: f64) -> (usize, usize) {
+    let net = b.control_points();
+    let rows = net.len();
+    let cols = net.first().map_or(0, Vec::len);
+    let length = |pts: Vec<Vec3>| pts.windows(2).map(|w| math::dist(&w[0], &w[1])).sum::<f64>();
+    let along_u = (0..cols).map(|j| length((0..rows).map(|i| net[i][j]).collect())).fold(0.0, f64::max);
+    let along_v = (0..rows).map(|i| length(net[i].clone())).fold(0.0, f64::max);
+    let count = |len: f64| if piece > 0.0 { ((len / piece).ceil() as usize).clamp(1, MAX_RAY_PIECES_PER_SIDE) } else { 1 };
+    (count(along_u), count(along_v))
+}
+
 /// Two unit vectors perpendicular to `d` and to each other.
 pub fn ray_frame(d: &Vec3) -> [Vec3; 2] {
     let a = if d[0].abs() <= d[1].abs() && d[0].abs() <= d[2].abs() {
@@ -525,9 +565,42 @@ pub struct PreparedSurface {
 }
 
 impl PreparedSurface {
-    /// Prepares every patch and builds the hierarchy: O(patches · log patches).
+    /// Prepares every patch as it is and builds the hierarchy:
+    /// O(patches · log patches). For one ray or a few.
     pub fn new(surface: &Surface) -> Self {
-        let patches: Vec<PreparedPatch> = surface.patches.iter().map(PreparedPatch::new).collect();
+        Self::of_patches(surface.patches.iter().map(PreparedPatch::new).collect())
+    }
+
+    /// Prepares the surface for many rays (an image, a batch): each patch
+    /// cut into pieces whose control polygons are at most 1/[`RAY_PIECES_ACROSS`]
+    /// of the model's box diagonal long along u and along v (at most
+    /// [`MAX_RAY_PIECES_PER_SIDE`] per side; see the module doc). The same
+    /// hits as [`PreparedSurface::new`] to the tolerance, in less time a
+    /// ray, for a preparation of about a microsecond per piece.
+    pub fn for_many_rays(surface: &Surface) -> Self {
+        let mut pieces = Vec::new();
+        let boxes: Vec<(Vec3, Vec3)> = surface.patches.iter().map(|p| p.bezier.control_box()).collect();
+        let (lo, hi) = boxes.iter().fold(([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]), |(lo, hi), (a, b)| {
+            (std::array::from_fn(|c| lo[c].min(a[c])), std::array::from_fn(|c| hi[c].max(b[c])))
+        });
+        let piece = math::dist(&lo, &hi) / RAY_PIECES_ACROSS;
+        for patch in &surface.patches {
+            let (ku, kv) = ray_piece_counts(&patch.bezier, piece);
+            for i in 0..ku {
+                for j in 0..kv {
+                    let (u0, u1) = (i as f64 / ku as f64, (i + 1) as f64 / ku as f64);
+                    let (v0, v1) = (j as f64 / kv as f64, (j + 1) as f64 / kv as f64);
+                    let bezier = if ku == 1 && kv == 1 { patch.bezier.clone() } else { patch.bezier.restrict(u0, u1, v0, v1) };
+                    let [su0, sv0] = patch.to_surface_params(u0, v0);
+                    let [su1, sv1] = patch.to_surface_params(u1, v1);
+                    pieces.push(PreparedPatch::new(&SurfacePatch { bezier, u_range: [su0, su1], v_range: [sv0, sv1] }));
+                }
+            }
+        }
+        Self::of_patches(pieces)
+    }
+
+    fn of_patches(patches: Vec<PreparedPatch>) -> Self {
         let boxes: Vec<(Vec3, Vec3)> = patches.iter().map(|p| (p.lo, p.hi)).collect();
         Self { bvh: Bvh::new(&boxes), patches }
     }
