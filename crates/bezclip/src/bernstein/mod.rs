@@ -226,6 +226,11 @@ impl Bernstein {
         Bernstein { coeffs: self.coeffs.iter().map(|c| c * s).collect() }
     }
 
+    /// a·p + b in one pass.
+    pub fn affine(&self, a: f64, b: f64) -> Bernstein {
+        Bernstein { coeffs: self.coeffs.iter().map(|c| a * c + b).collect() }
+    }
+
     /// p + s (a constant shift: every coefficient moves by s).
     pub fn shift(&self, s: f64) -> Bernstein {
         Bernstein { coeffs: self.coeffs.iter().map(|c| c + s).collect() }
