@@ -192,7 +192,7 @@ mod tests {
     fn a_ball_term_is_the_field_of_the_ball_along_its_support() {
         let ray = UnitRay { origin: [-3.0, 0.2, 0.1], direction: math::normalize(&[1.0, 0.1, -0.05]) };
         let ball = Ball { center: [0.3, 0.4, -0.2], radius: 1.3, strength: 0.8 };
-        let mb = Metaballs { balls: vec![ball.clone()], threshold: 0.5 };
+        let mb = Metaballs { balls: vec![ball], threshold: 0.5 };
         let &(t0, t1, _, p) = &supports(&ray, &mb)[0];
         let term = ball_term(&ball, p);
         let gamma = (p / ball.radius).powi(2);
