@@ -1,6 +1,7 @@
 //! One rational bicubic patch (wavy, weights in [0.3, 3]) against points and
 //! balls: the point-surface global closest point (the kernel of W3 and of
-//! the Python teapot benchmark) and the sphere-patch gap (W5). 256 points
+//! the Python teapot benchmark), the sphere-patch gap (W5) and the
+//! sphere-patch sign test (`touches`, equation 11). 256 points
 //! near, around and far from the patch, balls of radius 0.2 at the same
 //! centers. Besides criterion's timings, prints the median and p90 of each
 //! query timed alone (5 passes).
@@ -62,14 +63,20 @@ fn bench(c: &mut Criterion) {
     println!("|---|---:|---:|");
     table("point to rational bicubic", &s, &points, &opts);
     table("ball to rational bicubic", &s, &balls, &opts);
-    for (name, others) in [("point_to_rational_bicubic", &points), ("sphere_to_rational_bicubic_gap", &balls)] {
+    let touching = balls.iter().filter(|b| matches!(run(Op::Touches, &s, b, &opts, &mut QueryStats::default()), Ok(bezclip::query::dispatch::Answer::Touches(t)) if t.maybe)).count();
+    println!("sign test: {touching} of {} balls may touch the patch", balls.len());
+    for (name, op, others) in [
+        ("point_to_rational_bicubic", Op::Distance, &points),
+        ("sphere_to_rational_bicubic_gap", Op::Distance, &balls),
+        ("sphere_to_rational_bicubic_sign_test", Op::Touches, &balls),
+    ] {
         let mut i = 0;
         c.bench_function(name, |b| {
             b.iter(|| {
                 let q = &others[i % others.len()];
                 i += 1;
                 let mut stats = QueryStats::default();
-                black_box(run(Op::Distance, &s, q, &opts, &mut stats).unwrap())
+                black_box(run(op, &s, q, &opts, &mut stats).unwrap())
             })
         });
     }

@@ -23,7 +23,7 @@
 //! `touches` is checked on every case: never false where the shapes meet.
 
 use bezclip::query::intersection::intersection_surface_sphere::intersection_surface_sphere;
-use bezclip::query::touches::touches_surface_sphere::{sphere_test_numerator_surface, touches_surface_sphere};
+use bezclip::query::touches::touches_surface_sphere::{patch_may_touch_sphere, sphere_test_numerator_surface, touches_surface_sphere};
 use bezclip::query::SurfaceIntersectResult;
 use bezclip::query::{QueryOptions, QueryStats};
 use bezclip::shape::{Shape, Sphere};
@@ -975,4 +975,42 @@ fn w7_curve_counts_match_the_reference() {
         stats
     );
     assert_eq!(agree, n, "W7 curve counts");
+}
+
+#[test]
+fn touches_is_never_false_where_a_sampled_point_lies_in_the_ball() {
+    // The cached sign test (the surface's distance nets) against dense
+    // sampling of the reference patch: a sampled point inside the ball
+    // means the shapes meet, so `touches` must say maybe; and it must
+    // agree with the direct test of the patch's own nets where that one
+    // proves no contact.
+    let mut rng = ChaCha8Rng::seed_from_u64(99);
+    let (mut inside, mut rejected, mut cases) = (0, 0, 0);
+    for k in 0..40 {
+        let s = wavy_patch_with(&mut rng, if k % 2 == 0 { 0.35 } else { 0.9 });
+        let surface = s.kernel();
+        let g = 60;
+        let samples: Vec<V> =
+            (0..=g).flat_map(|i| (0..=g).map(move |j| (i, j))).map(|(i, j)| s.eval(i as f64 / g as f64, j as f64 / g as f64)).collect();
+        for _ in 0..25 {
+            let center = [rng.gen_range(-0.4..1.4), rng.gen_range(-0.4..1.4), rng.gen_range(-1.2..1.2)];
+            let sph = Sphere { center, radius: rng.gen_range(0.02..0.6) };
+            let maybe = touches_surface_sphere(&surface, &sph, &QueryOptions::with_tolerance(TOL)).maybe;
+            let nearest = samples.iter().map(|p| norm(&sub(p, &center))).fold(f64::INFINITY, f64::min);
+            if nearest < sph.radius {
+                inside += 1;
+                assert!(maybe, "case {k}: a sampled point is {nearest} from the center of a ball of radius {}", sph.radius);
+            }
+            let direct = patch_may_touch_sphere(&s.bezier(), &sph, TOL);
+            if !direct {
+                assert!(
+                    !maybe || nearest <= sph.radius + 0.05,
+                    "case {k}: the direct test proves no contact, the cached one is far weaker"
+                );
+            }
+            rejected += usize::from(!maybe);
+            cases += 1;
+        }
+    }
+    assert!(inside > 100 && rejected > 100, "{inside} meeting, {rejected} rejected of {cases}");
 }

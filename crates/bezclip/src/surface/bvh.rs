@@ -199,7 +199,7 @@ impl Bvh {
         if self.nodes.is_empty() {
             return false;
         }
-        let mut stack = vec![0usize];
+        let mut stack: smallvec::SmallVec<[usize; 32]> = smallvec::smallvec![0usize];
         while let Some(i) = stack.pop() {
             let n = &self.nodes[i];
             if !hit(&n.bbox) {

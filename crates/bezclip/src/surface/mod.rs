@@ -13,6 +13,7 @@
 //! patch (equal weights) keeps W as the (0, 0)-degree constant.
 
 pub mod bvh;
+pub mod distance_nets;
 pub mod nurbs;
 
 use crate::bernstein::bivariate::Bernstein2;
@@ -172,10 +173,30 @@ impl RationalBezierSurface {
         RationalBezierCurve::from_homogeneous(x, self.w.at_v(v), 3)
     }
 
+    /// The four corners S(0, 0), S(0, 1), S(1, 0), S(1, 1) (corner control
+    /// points, which lie on the patch).
+    pub fn corners(&self) -> [Vec3; 4] {
+        let (m, n) = (self.degree_u(), self.degree_v());
+        [(0, 0), (0, n), (m, 0), (m, n)].map(|(i, j)| {
+            let w = self.weight_at(i, j);
+            [self.x[0].coeff(i, j) / w, self.x[1].coeff(i, j) / w, self.x[2].coeff(i, j) / w]
+        })
+    }
+
     /// Axis-aligned box of the control net (it contains the patch).
     pub fn control_box(&self) -> (Vec3, Vec3) {
-        let pts: Vec<Vec3> = self.control_points().into_iter().flatten().collect();
-        crate::math::bounding_box(&pts)
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for i in 0..=self.degree_u() {
+            for j in 0..=self.degree_v() {
+                let w = self.weight_at(i, j);
+                for c in 0..3 {
+                    let p = self.x[c].coeff(i, j) / w;
+                    lo[c] = lo[c].min(p);
+                    hi[c] = hi[c].max(p);
+                }
+            }
+        }
+        (lo, hi)
     }
 }
 
@@ -207,6 +228,7 @@ pub struct Surface {
     /// query has built the hierarchy leaves it stale).
     pub patches: Vec<SurfacePatch>,
     bvh: std::sync::OnceLock<bvh::Bvh>,
+    distance_nets: std::sync::OnceLock<Vec<distance_nets::DistanceNets>>,
 }
 
 impl PartialEq for Surface {
@@ -218,7 +240,7 @@ impl PartialEq for Surface {
 impl Surface {
     /// A surface of these patches.
     pub fn new(patches: Vec<SurfacePatch>) -> Self {
-        Self { patches, bvh: std::sync::OnceLock::new() }
+        Self { patches, bvh: std::sync::OnceLock::new(), distance_nets: std::sync::OnceLock::new() }
     }
 
     /// A single Bézier patch on \[0, 1\]².
@@ -240,6 +262,12 @@ impl Surface {
                     .collect(),
             )
         })
+    }
+
+    /// Each patch's squared-distance nets (formed once, on first use), for
+    /// sphere tests against many centers.
+    pub fn distance_nets(&self) -> &[distance_nets::DistanceNets] {
+        self.distance_nets.get_or_init(|| self.patches.iter().map(|p| distance_nets::DistanceNets::new(&p.bezier)).collect())
     }
 
     /// All control points of all patches.

@@ -25,7 +25,7 @@
 //! roundoff positive" proves that no point of the patch is within the
 //! tolerance of the ball.
 
-use crate::bernstein::bivariate::Bernstein2;
+use crate::bernstein::bivariate::{dot, Bernstein2};
 use crate::math;
 use crate::query::curve_roots::FORMATION_ULPS;
 use crate::query::{QueryOptions, TouchesResult};
@@ -34,10 +34,20 @@ use crate::surface::{RationalBezierSurface, Surface};
 
 /// N_e = Σ_c (X_c - c_c W)² - R² W²: the numerator of e(u, v, R)
 /// (equation 11), degrees (2m, 2n).
+/// One toolkit dot of (Y_0, Y_1, Y_2, W) with (Y_0, Y_1, Y_2, -R²W); for a
+/// polynomial patch (W the constant w) the dot of Y with itself less R²w².
 pub fn sphere_test_numerator_surface(patch: &RationalBezierSurface, sphere: &Sphere) -> Bernstein2 {
     let y = offset_numerators(patch, &sphere.center);
-    let w2 = patch.weight().mul(patch.weight());
-    y[0].mul(&y[0]).add(&y[1].mul(&y[1])).add(&y[2].mul(&y[2])).add_scaled(&w2, -sphere.radius * sphere.radius)
+    let w = patch.weight();
+    let r2 = sphere.radius * sphere.radius;
+    if w.degree_u() == 0 && w.degree_v() == 0 {
+        let mut n = dot(&y, &y);
+        let c = r2 * w.coeffs()[0] * w.coeffs()[0];
+        n.coeffs_mut().iter_mut().for_each(|x| *x -= c);
+        return n;
+    }
+    let [y0, y1, y2] = y;
+    dot(&[y0.clone(), y1.clone(), y2.clone(), w.clone()], &[y0, y1, y2, w.scale(-r2)])
 }
 
 /// [`sphere_test_numerator_surface`] and its envelope for the geometric
@@ -117,12 +127,17 @@ pub fn sphere_test_roundoff_bound(patch: &RationalBezierSurface, sphere: &Sphere
 /// May this patch come within `tol` of the ball? False is a proof: either
 /// the control box is farther than R + tol from the center, or every
 /// coefficient of N_e for the radius R + tol exceeds the bound of its
-/// roundoff ([`sphere_test_roundoff_bound`]).
+/// roundoff ([`sphere_test_roundoff_bound`]). True at once, before N_e is
+/// formed, when a corner of the patch (a control point on the surface)
+/// lies in the ball.
 pub fn patch_may_touch_sphere(patch: &RationalBezierSurface, sphere: &Sphere, tol: f64) -> bool {
     let grown = Sphere { center: sphere.center, radius: sphere.radius + tol };
     let (lo, hi) = patch.control_box();
     if math::box_distance(&lo, &hi, &grown.center) > grown.radius {
         return false;
+    }
+    if patch.corners().iter().any(|p| math::dist(p, &sphere.center) <= sphere.radius) {
+        return true;
     }
     let rho = sphere_test_roundoff_bound(patch, &grown);
     sphere_test_numerator_surface(patch, &grown).bounds().0 <= rho
@@ -130,13 +145,28 @@ pub fn patch_may_touch_sphere(patch: &RationalBezierSurface, sphere: &Sphere, to
 
 /// `touches`: false proves that no point of the surface is within the
 /// tolerance of the ball (solid: a surface inside the ball touches it).
+/// Each patch left by the hierarchy is tested as in
+/// [`patch_may_touch_sphere`], with N_e formed from the surface's
+/// [`crate::surface::distance_nets`] (one linear combination of five nets
+/// for each center, against their roundoff bound).
 pub fn touches_surface_sphere(surface: &Surface, sphere: &Sphere, opts: &QueryOptions) -> TouchesResult {
     let tol = opts.tolerance;
     // Subtrees whose box is farther than R + tol from the center are skipped
     // whole (the box test of each patch, applied to groups of patches).
     let reach = sphere.radius + tol;
-    let maybe = surface
-        .bvh()
-        .search(|b| b.distance_to_point(&sphere.center) <= reach, |k| patch_may_touch_sphere(&surface.patches[k].bezier, sphere, tol));
+    let nets = surface.distance_nets();
+    let mut scratch: smallvec::SmallVec<[f64; 64]> = smallvec::SmallVec::new();
+    let maybe = surface.bvh().search(
+        |b| b.distance_to_point(&sphere.center) <= reach,
+        |k| {
+            // (The hierarchy has tested the patch's control box.)
+            let n = &nets[k];
+            if n.corners().iter().any(|p| math::dist(p, &sphere.center) <= sphere.radius) {
+                return true;
+            }
+            scratch.resize(n.len(), 0.0);
+            !n.numerator_above(&sphere.center, reach, n.roundoff(&sphere.center, reach), &mut scratch)
+        },
+    );
     TouchesResult { maybe }
 }

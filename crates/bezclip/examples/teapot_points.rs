@@ -1,0 +1,70 @@
+//! Prints the time per point and the solver counts of closest points of a
+//! scanned-like cloud to the teapot (one core): 4,000 points on the 32
+//! bicubic patches plus Gaussian noise (σ = 0.01 per coordinate), seed 5.
+//! `cargo run --release -p bezclip --example teapot_points`.
+#![allow(missing_docs)]
+use bezclip::query::distance::distance_surface_point::distance_surface_point;
+use bezclip::query::{QueryOptions, QueryStats};
+use bezclip::shape::Shape;
+use bezclip::surface::Surface;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn main() {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/teapot/teapot.json")).unwrap();
+    let doc = bezclip::document::parse(&text).unwrap();
+    let patches: Vec<_> = doc
+        .shapes
+        .values()
+        .flat_map(|s| match s {
+            Shape::Surface(s) => s.patches.clone(),
+            _ => vec![],
+        })
+        .collect();
+    let k: usize = std::env::var("K").ok().and_then(|x| x.parse().ok()).unwrap_or(1);
+    let mut pieces = Vec::new();
+    for p in &patches {
+        for i in 0..k {
+            for j in 0..k {
+                let (a, b, c, d) = (i as f64 / k as f64, (i + 1) as f64 / k as f64, j as f64 / k as f64, (j + 1) as f64 / k as f64);
+                let [u0, v0] = p.to_surface_params(a, c);
+                let [u1, v1] = p.to_surface_params(b, d);
+                pieces.push(bezclip::surface::SurfacePatch { bezier: p.bezier.restrict(a, b, c, d), u_range: [u0, u1], v_range: [v0, v1] });
+            }
+        }
+    }
+    let original = Surface::new(patches);
+    let surface = Surface::new(pieces);
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let normal = |rng: &mut ChaCha8Rng| {
+        // Box-Muller.
+        let (a, b): (f64, f64) = (rng.gen_range(1e-12..1.0), rng.gen_range(0.0..1.0));
+        (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
+    };
+    let points: Vec<[f64; 3]> = (0..4000)
+        .map(|_| {
+            let p = &original.patches[rng.gen_range(0..original.patches.len())];
+            let x = p.bezier.eval(rng.gen_range(0.0..1.0), rng.gen_range(0.0..1.0));
+            [x[0] + 0.01 * normal(&mut rng), x[1] + 0.01 * normal(&mut rng), x[2] + 0.01 * normal(&mut rng)]
+        })
+        .collect();
+    let opts = QueryOptions::with_tolerance(1e-9);
+    let mut stats = QueryStats::default();
+    let t = std::time::Instant::now();
+    let mut total = 0.0;
+    for q in &points {
+        total += distance_surface_point(&surface, q, &opts, &mut stats).unwrap().distance;
+    }
+    let n = points.len() as f64;
+    println!(
+        "{} points in {:?}: {:.2} µs a point ({:.0} points/s); mean distance {:.4}; per point {:.2} clips, {:.2} subdivisions, {:.2} Newton steps",
+        points.len(),
+        t.elapsed(),
+        t.elapsed().as_secs_f64() * 1e6 / n,
+        n / t.elapsed().as_secs_f64(),
+        total / n,
+        stats.clips as f64 / n,
+        stats.subdivisions as f64 / n,
+        stats.newton_steps as f64 / n
+    );
+}
