@@ -21,20 +21,7 @@ fn main() {
             _ => vec![],
         })
         .collect();
-    let k: usize = std::env::var("K").ok().and_then(|x| x.parse().ok()).unwrap_or(1);
-    let mut pieces = Vec::new();
-    for p in &patches {
-        for i in 0..k {
-            for j in 0..k {
-                let (a, b, c, d) = (i as f64 / k as f64, (i + 1) as f64 / k as f64, j as f64 / k as f64, (j + 1) as f64 / k as f64);
-                let [u0, v0] = p.to_surface_params(a, c);
-                let [u1, v1] = p.to_surface_params(b, d);
-                pieces.push(bezclip::surface::SurfacePatch { bezier: p.bezier.restrict(a, b, c, d), u_range: [u0, u1], v_range: [v0, v1] });
-            }
-        }
-    }
-    let original = Surface::new(patches);
-    let surface = Surface::new(pieces);
+    let surface = Surface::new(patches);
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     let normal = |rng: &mut ChaCha8Rng| {
         // Box-Muller.
@@ -43,7 +30,7 @@ fn main() {
     };
     let points: Vec<[f64; 3]> = (0..4000)
         .map(|_| {
-            let p = &original.patches[rng.gen_range(0..original.patches.len())];
+            let p = &surface.patches[rng.gen_range(0..surface.patches.len())];
             let x = p.bezier.eval(rng.gen_range(0.0..1.0), rng.gen_range(0.0..1.0));
             [x[0] + 0.01 * normal(&mut rng), x[1] + 0.01 * normal(&mut rng), x[2] + 0.01 * normal(&mut rng)]
         })
