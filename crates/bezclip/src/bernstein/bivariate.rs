@@ -53,9 +53,17 @@ impl Bernstein2 {
         self.coeffs[i * (self.degree_v + 1) + j]
     }
 
-    /// p(u, v): de Casteljau in v along each row, then in u.
+    /// p(u, v) = Σ_i B_i(u) Σ_j B_j(v) c_ij, both bases from de Casteljau's
+    /// triangle (degrees to 15; beyond, Horner along each row, then in u).
     pub fn eval(&self, u: f64, v: f64) -> f64 {
         let nv = self.degree_v + 1;
+        if self.degree_u < 16 && self.degree_v < 16 {
+            // Σ_i B_i(u) Σ_j B_j(v) c_ij with both bases from the triangle.
+            let (mut bu, mut bv) = ([0.0; 16], [0.0; 16]);
+            super::basis_into(self.degree_u, u, &mut bu);
+            super::basis_into(self.degree_v, v, &mut bv);
+            return self.coeffs.chunks_exact(nv).zip(&bu).map(|(row, b)| b * row.iter().zip(&bv).map(|(c, w)| c * w).sum::<f64>()).sum();
+        }
         let col: super::Coeffs = self.coeffs.chunks(nv).map(|row| super::eval_coeffs(row, v)).collect();
         super::eval_coeffs(&col, u)
     }
@@ -143,6 +151,11 @@ impl Bernstein2 {
         let n = self.degree_v.max(other.degree_v);
         if (self.degree_u, self.degree_v) == (other.degree_u, other.degree_v) {
             return Bernstein2::combine(1.0, self, s, other);
+        }
+        // A constant is the same coefficient at every degree.
+        if (other.degree_u, other.degree_v) == (0, 0) {
+            let k = s * other.coeffs[0];
+            return Bernstein2::new(m, n, self.coeffs.iter().map(|x| x + k).collect());
         }
         let a = self.elevate(m - self.degree_u, n - self.degree_v);
         let b = other.elevate(m - other.degree_u, n - other.degree_v);
@@ -322,25 +335,11 @@ impl Bernstein2 {
         TensorBasis::new(self.degree_u, self.degree_v, u, v).eval_with_gradient(&self.coeffs)
     }
 
-    /// (p, p_u, p_v, p_uu, p_uv, p_vv) at (u, v) in one pass: de Casteljau
-    /// to the second-to-last level along each row (in v), giving each row's
-    /// value, first and second derivative, then the same along the columns
-    /// of those three.
+    /// (p, p_u, p_v, p_uu, p_uv, p_vv) at (u, v): the net summed against
+    /// the basis and its first two derivatives in each direction
+    /// ([`TensorJet`]).
     pub fn eval_with_hessian(&self, u: f64, v: f64) -> [f64; 6] {
-        let m = self.degree_u;
-        let mut vals = Coeffs::with_capacity(m + 1);
-        let mut dvs = Coeffs::with_capacity(m + 1);
-        let mut dvvs = Coeffs::with_capacity(m + 1);
-        for i in 0..=m {
-            let [p, d, dd] = eval_slice_second(self.row(i), v);
-            vals.push(p);
-            dvs.push(d);
-            dvvs.push(dd);
-        }
-        let [p, pu, puu] = eval_slice_second(&vals, u);
-        let [pv, puv, _] = eval_slice_second(&dvs, u);
-        let pvv = super::eval_coeffs(&dvvs, u);
-        [p, pu, pv, puu, puv, pvv]
+        TensorJet::new(self.degree_u, self.degree_v, u, v).eval_with_hessian(&self.coeffs)
     }
 
     /// Bounds of the second derivatives over the square from the control
@@ -477,13 +476,16 @@ impl Bernstein2 {
     /// If `out` is shorter than the grid.
     pub fn eval_grid(&self, us: &[f64], vs: &[f64], out: &mut [f64]) {
         let (m, n) = (self.degree_u, self.degree_v);
-        let basis = |deg: usize, t: f64, k: usize| binomial(deg, k) * t.powi(k as i32) * (1.0 - t).powi((deg - k) as i32);
-        let bv: Vec<f64> = vs.iter().flat_map(|&v| (0..=n).map(move |j| basis(n, v, j))).collect();
-        let mut row = vec![0.0; n + 1];
+        let mut bv: smallvec::SmallVec<[f64; 64]> = smallvec::smallvec![0.0; vs.len() * (n + 1)];
+        for (&v, b) in vs.iter().zip(bv.chunks_exact_mut(n + 1)) {
+            super::basis_into(n, v, b);
+        }
+        let mut row: Coeffs = smallvec::smallvec![0.0; n + 1];
+        let mut bu: Coeffs = smallvec::smallvec![0.0; m + 1];
         for (a, &u) in us.iter().enumerate() {
             row.iter_mut().for_each(|x| *x = 0.0);
-            for (i, ci) in self.coeffs.chunks_exact(n + 1).enumerate() {
-                let b = basis(m, u, i);
+            super::basis_into(m, u, &mut bu);
+            for (ci, b) in self.coeffs.chunks_exact(n + 1).zip(&bu) {
                 for (x, c) in row.iter_mut().zip(ci) {
                     *x += b * c;
                 }
@@ -550,27 +552,47 @@ fn restrict_rows(c: &mut [f64], len: usize, a: f64, b: f64) {
     }
 }
 
-/// (p(t), p'(t), p''(t)) of a coefficient slice: de Casteljau down to the
-/// three points of level n - 2, b0, b1, b2; then p = s·a0 + t·a1 with
-/// a_k = s·b_k + t·b_k+1, p' = n(a1 - a0), p'' = n(n-1)(b2 - 2b1 + b0).
-fn eval_slice_second(c: &[f64], t: f64) -> [f64; 3] {
-    let n = c.len() - 1;
-    if n == 0 {
-        return [c[0], 0.0, 0.0];
+/// The tensor-product basis at one point with first and second
+/// derivatives in each direction ([`super::basis_with_derivatives`]):
+/// like [`TensorBasis`], shared by the nets evaluated at the same point;
+/// a net then costs 6 (m + 1)(n + 1) multiply-adds.
+#[derive(Clone, Debug)]
+pub struct TensorJet {
+    u: [Coeffs; 3],
+    v: [Coeffs; 3],
+}
+
+impl TensorJet {
+    /// The basis of degrees (m, n) at (u, v) (any real u, v).
+    pub fn new(m: usize, n: usize, u: f64, v: f64) -> Self {
+        let (bu, du, ddu) = super::basis_with_derivatives(m, u);
+        let (bv, dv, ddv) = super::basis_with_derivatives(n, v);
+        Self { u: [bu, du, ddu], v: [bv, dv, ddv] }
     }
-    let s = 1.0 - t;
-    if n == 1 {
-        return [s * c[0] + t * c[1], c[1] - c[0], 0.0];
-    }
-    let mut b = super::Coeffs::from_slice(c);
-    for r in (3..=n).rev() {
-        for k in 0..r {
-            b[k] = s * b[k] + t * b[k + 1];
+
+    /// (p, p_u, p_v, p_uu, p_uv, p_vv) of the row-major net `c` of the
+    /// jet's degrees.
+    pub fn eval_with_hessian(&self, c: &[f64]) -> [f64; 6] {
+        let nv = self.v[0].len();
+        let [bu, du, ddu] = &self.u;
+        let [bv, dv, ddv] = &self.v;
+        let mut out = [0.0; 6];
+        for (i, row) in c.chunks_exact(nv).enumerate() {
+            let (mut r, mut rv, mut rvv) = (0.0, 0.0, 0.0);
+            for (j, x) in row.iter().enumerate() {
+                r += bv[j] * x;
+                rv += dv[j] * x;
+                rvv += ddv[j] * x;
+            }
+            out[0] += bu[i] * r;
+            out[1] += du[i] * r;
+            out[2] += bu[i] * rv;
+            out[3] += ddu[i] * r;
+            out[4] += du[i] * rv;
+            out[5] += bu[i] * rvv;
         }
+        out
     }
-    let (a0, a1) = (s * b[0] + t * b[1], s * b[1] + t * b[2]);
-    let nf = n as f64;
-    [s * a0 + t * a1, nf * (a1 - a0), nf * (nf - 1.0) * (b[2] - 2.0 * b[1] + b[0])]
 }
 
 /// The tensor-product Bernstein basis and its first derivatives at one

@@ -324,6 +324,24 @@ pub fn eval_coeffs_with_derivative(c: &[f64], t: f64) -> (f64, f64) {
     (v * s + tk * t * c[n], n as f64 * d)
 }
 
+/// The Bernstein basis of degree n at t, B_0^n(t), …, B_n^n(t), into
+/// `b[..n + 1]`, by de Casteljau's triangle B_i^r = (1 - t) B_i^{r-1} +
+/// t B_{i-1}^{r-1} (any real t; every term in \[0, 1\] for t in \[0, 1\]).
+///
+/// # Panics
+/// If `b` is shorter than n + 1.
+pub fn basis_into(n: usize, t: f64, b: &mut [f64]) {
+    let s = 1.0 - t;
+    b[0] = 1.0;
+    for r in 1..=n {
+        b[r] = t * b[r - 1];
+        for i in (1..r).rev() {
+            b[i] = s * b[i] + t * b[i - 1];
+        }
+        b[0] *= s;
+    }
+}
+
 /// The Bernstein basis of degree n at t and its derivative:
 /// (B_0^n(t), …, B_n^n(t)) and (B_0^n'(t), …) with
 /// B_i^n' = n (B_{i-1}^{n-1} - B_i^{n-1}), from de Casteljau's triangle
@@ -354,6 +372,49 @@ pub fn basis_with_derivative(n: usize, t: f64) -> (Coeffs, Coeffs) {
         b[0] *= s;
     }
     (b, d)
+}
+
+/// The Bernstein basis of degree n at t with its first and second
+/// derivatives: B_i^n' = n (B_{i-1}^{n-1} - B_i^{n-1}) and
+/// B_i^n'' = n (n - 1) (B_{i-2}^{n-2} - 2 B_{i-1}^{n-2} + B_i^{n-2}), from the
+/// levels n - 2 and n - 1 of de Casteljau's triangle (see
+/// [`basis_with_derivative`]).
+pub fn basis_with_derivatives(n: usize, t: f64) -> (Coeffs, Coeffs, Coeffs) {
+    let s = 1.0 - t;
+    let mut b: Coeffs = smallvec::smallvec![0.0; n + 1];
+    let mut d2: Coeffs = smallvec::smallvec![0.0; n + 1];
+    b[0] = 1.0;
+    let raise = |b: &mut Coeffs, r: usize| {
+        for i in (1..=r).rev() {
+            b[i] = s * b[i] + t * b[i - 1];
+        }
+        b[0] *= s;
+    };
+    for r in 1..n.saturating_sub(1) {
+        raise(&mut b, r);
+    }
+    // b is level n - 2 (for n >= 2).
+    if n >= 2 {
+        let c = (n * (n - 1)) as f64;
+        for i in 0..=n {
+            let at = |k: isize| if k >= 0 && (k as usize) <= n - 2 { b[k as usize] } else { 0.0 };
+            let i = i as isize;
+            d2[i as usize] = c * (at(i - 2) - 2.0 * at(i - 1) + at(i));
+        }
+        raise(&mut b, n - 1);
+    }
+    // b is level n - 1 (for n >= 1).
+    let mut d: Coeffs = smallvec::smallvec![0.0; n + 1];
+    if n >= 1 {
+        let nf = n as f64;
+        for i in 0..=n {
+            let lo = if i > 0 { b[i - 1] } else { 0.0 };
+            let hi = if i < n { b[i] } else { 0.0 };
+            d[i] = nf * (lo - hi);
+        }
+        raise(&mut b, n);
+    }
+    (b, d, d2)
 }
 
 /// (p(t), p'(t)) from one de Casteljau pass (any degree, any t).
@@ -610,7 +671,10 @@ mod tests {
         for n in 0..8usize {
             for t in [-0.3, 0.0, 0.2, 0.5, 0.77, 1.0, 1.4] {
                 let (b, d) = basis_with_derivative(n, t);
+                let mut direct = [0.0; 8];
+                basis_into(n, t, &mut direct);
                 for i in 0..=n {
+                    assert!((direct[i] - b[i]).abs() <= 1e-15, "n {n} i {i} t {t}");
                     let c = binomial(n, i);
                     let exact = c * t.powi(i as i32) * (1.0 - t).powi((n - i) as i32);
                     // d/dt of C t^i (1-t)^(n-i), term by term.
@@ -618,6 +682,24 @@ mod tests {
                     let e = if i < n { (n - i) as f64 * t.powi(i as i32) * (1.0 - t).powi((n - i) as i32 - 1) } else { 0.0 };
                     assert!((b[i] - exact).abs() <= 1e-13 * (1.0 + exact.abs()), "n {n} i {i} t {t}");
                     assert!((d[i] - c * (a - e)).abs() <= 1e-12 * (1.0 + (c * (a - e)).abs()), "n {n} i {i} t {t}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn second_derivatives_of_the_basis_match_differences() {
+        for n in 0..8usize {
+            for t in [-0.2, 0.0, 0.3, 0.5, 0.9, 1.0] {
+                let (b, d, dd) = basis_with_derivatives(n, t);
+                let (b1, d1) = basis_with_derivative(n, t);
+                let h = 1e-5;
+                let (_, dp) = basis_with_derivative(n, t + h);
+                let (_, dm) = basis_with_derivative(n, t - h);
+                for i in 0..=n {
+                    assert!((b[i] - b1[i]).abs() <= 1e-15 && (d[i] - d1[i]).abs() <= 1e-13, "n {n} i {i} t {t}");
+                    let fd = (dp[i] - dm[i]) / (2.0 * h);
+                    assert!((dd[i] - fd).abs() <= 1e-6 * (1.0 + fd.abs()), "n {n} i {i} t {t}: {} vs {fd}", dd[i]);
                 }
             }
         }

@@ -43,6 +43,8 @@ pub struct DistanceNets {
     a: Vec<f64>,
     b: [Vec<f64>; 3],
     c: Vec<f64>,
+    /// W² at its own degrees ((0, 0) for a polynomial patch).
+    w2: Bernstein2,
     /// M_k of the module doc.
     sizes: [f64; 3],
     w_max: f64,
@@ -61,7 +63,8 @@ impl DistanceNets {
         let a = dot(&shifted, &shifted);
         let b: [Bernstein2; 3] = std::array::from_fn(|k| shifted[k].mul(w));
         // At the degrees of A (a polynomial patch keeps W at degree (0, 0)).
-        let c = w.mul(w).elevate_to(a.degree_u(), a.degree_v());
+        let w2 = w.mul(w);
+        let c = w2.elevate_to(a.degree_u(), a.degree_v());
         let b = b.map(|p| p.elevate_to(a.degree_u(), a.degree_v()).coeffs().to_vec());
         let w_max = w.bounds().1;
         let sizes = std::array::from_fn(|k| {
@@ -77,6 +80,7 @@ impl DistanceNets {
             a: a.coeffs().to_vec(),
             b,
             c: c.coeffs().to_vec(),
+            w2,
             sizes,
             w_max,
             ulps: (FORMATION_ULPS * (terms + 2.0) + 5.0) * f64::EPSILON,
@@ -107,6 +111,18 @@ impl DistanceNets {
             }
         }
         true
+    }
+
+    /// |X - cW|² (degrees (2m, 2n)): the numerator for r = 0, in full.
+    pub fn squared_offset(&self, center: &Vec3) -> Bernstein2 {
+        let mut out = vec![0.0; self.a.len()];
+        self.numerator_above(center, 0.0, f64::NEG_INFINITY, &mut out);
+        Bernstein2::new(self.degree_u, self.degree_v, out)
+    }
+
+    /// W² at its own degrees ((0, 0) for a polynomial patch).
+    pub fn weight_squared(&self) -> &Bernstein2 {
+        &self.w2
     }
 
     /// ρ of the module doc: the roundoff of every coefficient of the

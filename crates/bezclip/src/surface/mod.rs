@@ -16,7 +16,7 @@ pub mod bvh;
 pub mod distance_nets;
 pub mod nurbs;
 
-use crate::bernstein::bivariate::Bernstein2;
+use crate::bernstein::bivariate::{Bernstein2, TensorBasis};
 use crate::curve::RationalBezierCurve;
 use crate::math::Vec3;
 
@@ -144,10 +144,12 @@ impl RationalBezierSurface {
     /// values and gradients of the numerators and the weight; no net is
     /// formed).
     pub fn eval_with_partials(&self, u: f64, v: f64) -> (Vec3, Vec3, Vec3) {
-        let (w, wu, wv) = self.w.eval_with_gradient(u, v);
+        // One basis for the three numerators (and a rational weight).
+        let basis = TensorBasis::new(self.degree_u(), self.degree_v(), u, v);
+        let (w, wu, wv) = if self.is_polynomial() { (self.w.coeffs()[0], 0.0, 0.0) } else { basis.eval_with_gradient(self.w.coeffs()) };
         let (mut p, mut su, mut sv) = ([0.0; 3], [0.0; 3], [0.0; 3]);
         for c in 0..3 {
-            let (x, xu, xv) = self.x[c].eval_with_gradient(u, v);
+            let (x, xu, xv) = basis.eval_with_gradient(self.x[c].coeffs());
             p[c] = x / w;
             su[c] = (xu - p[c] * wu) / w;
             sv[c] = (xv - p[c] * wv) / w;

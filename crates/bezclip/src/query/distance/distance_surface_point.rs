@@ -64,7 +64,7 @@
 //!
 //! Exact to the tolerance: parameters to tol / |S_u|max, tol / |S_v|max.
 
-use crate::bernstein::bivariate::{dot, ratio_bounds, Bernstein2};
+use crate::bernstein::bivariate::{dot, ratio_bounds, Bernstein2, TensorJet};
 use crate::clip::bivariate::{ParamBox, Vanishing, Verdict};
 use crate::math::{self, Vec3};
 use crate::query::curve_roots::FORMATION_ULPS;
@@ -72,6 +72,7 @@ use crate::query::distance::distance_curve_point::{closest_on_curve, result_from
 use crate::query::extrema::extrema_surface_point::{patch_edges, place_on_patch, PatchSystem, POINT_CELL_TOLS};
 use crate::query::surface_roots::MAX_PARAM_TOL;
 use crate::query::{DistanceResult, Place, QueryError, QueryOptions, QueryStats};
+use crate::surface::distance_nets::DistanceNets;
 use crate::surface::{RationalBezierSurface, Surface, SurfacePatch};
 
 /// The closest places on a surface to a point.
@@ -119,6 +120,19 @@ impl Bounds {
         let k = FORMATION_ULPS * f64::EPSILON * (d2.degree_u() + d2.degree_v() + 2) as f64;
         let w2 = dot(std::slice::from_ref(w), std::slice::from_ref(w));
         Self { d2_cell: d2.clone(), w2_cell: w2.clone(), d2, w2, roundoff: k * yb2, offsets, weight: w.clone() }
+    }
+
+    /// As [`Bounds::new`], with |Y|² and W² from the patch's precomputed
+    /// [`DistanceNets`] (one combination of nets instead of four products)
+    /// and the roundoff bound of that combination.
+    fn from_nets(patch: &RationalBezierSurface, nets: &DistanceNets, q: &Vec3) -> Self {
+        let w = patch.weight();
+        let x = patch.numerators();
+        let offsets = [x[0].add_scaled(w, -q[0]), x[1].add_scaled(w, -q[1]), x[2].add_scaled(w, -q[2])];
+        let d2 = nets.squared_offset(q);
+        let w2 = nets.weight_squared().clone();
+        let roundoff = nets.roundoff(q, 0.0);
+        Self { d2_cell: d2.clone(), w2_cell: w2.clone(), d2, w2, roundoff, offsets, weight: w.clone() }
     }
 
     /// Restricts d2 and w2 to `cell` (into `d2_cell`, `w2_cell`); true when
@@ -211,12 +225,21 @@ impl Bounds {
             acc[4] += 2.0 * (au * av + a * auv);
             acc[5] += 2.0 * (av * av + a * avv);
         };
+        // One jet for the offsets and (for a rational patch, at the same
+        // degrees) the weight; a polynomial patch's weight is a constant.
+        let jet = TensorJet::new(self.offsets[0].degree_u(), self.offsets[0].degree_v(), u, v);
         let mut d = [0.0; 6];
         for y in &self.offsets {
-            square(&y.eval_with_hessian(u, v), &mut d);
+            square(&jet.eval_with_hessian(y.coeffs()), &mut d);
         }
         let mut w = [0.0; 6];
-        square(&self.weight.eval_with_hessian(u, v), &mut w);
+        let weight = &self.weight;
+        let wj = if weight.degree_u() == 0 && weight.degree_v() == 0 {
+            [weight.coeffs()[0], 0.0, 0.0, 0.0, 0.0, 0.0]
+        } else {
+            jet.eval_with_hessian(weight.coeffs())
+        };
+        square(&wj, &mut w);
         (d, w)
     }
 
@@ -338,7 +361,7 @@ pub fn closest_points_surface_point(
             let patch = &surface.patches[k];
             let bez = &patch.bezier;
             best = best.min(seed_distance(bez, q));
-            let mut bounds = Bounds::new(bez, q);
+            let mut bounds = Bounds::from_nets(bez, &surface.distance_nets()[k], q);
             let screened = screen(&bounds, patch, q, tol, &mut best, &mut found);
             let survivors = &screened.survivors;
             if screened.kept.is_empty() {
