@@ -254,17 +254,34 @@ impl Model {
         if face_of.first() == face_of.last() {
             return face_of[0];
         }
-        let mut best = (f64::INFINITY, 0usize);
-        for (k, p) in merged.patches.iter().enumerate() {
-            let (lo, hi) = &boxes[k];
-            if math::box_distance(lo, hi, point) > 4.0 * tol + best.0 {
-                continue;
-            }
-            let local = |x: f64, r: [f64; 2]| if r[1] > r[0] { ((x - r[0]) / (r[1] - r[0])).clamp(0.0, 1.0) } else { 0.0 };
-            let (s, t) = (local(param[0], p.u_range), local(param[1], p.v_range));
-            let d = math::dist(&p.bezier.eval(s, t), point);
-            if d < best.0 {
-                best = (d, k);
+        let local = |x: f64, r: [f64; 2]| if r[1] > r[0] { ((x - r[0]) / (r[1] - r[0])).clamp(0.0, 1.0) } else { 0.0 };
+        let gap =
+            |p: &crate::surface::SurfacePatch| math::dist(&p.bezier.eval(local(param[0], p.u_range), local(param[1], p.v_range)), point);
+        // The point lies on the model (to the tolerance): its patch's box is
+        // within a few tolerances, and the hierarchy finds the few such.
+        let mut best = (f64::INFINITY, usize::MAX);
+        merged.bvh().search(
+            |b| b.distance_to_point(point) <= 4.0 * tol,
+            |k| {
+                let d = gap(&merged.patches[k]);
+                if d < best.0 {
+                    best = (d, k);
+                }
+                false
+            },
+        );
+        if best.1 == usize::MAX {
+            // Not near any box (a place off the model): every patch, nearest first.
+            best.1 = 0;
+            for (k, p) in merged.patches.iter().enumerate() {
+                let (lo, hi) = &boxes[k];
+                if math::box_distance(lo, hi, point) > 4.0 * tol + best.0 {
+                    continue;
+                }
+                let d = gap(p);
+                if d < best.0 {
+                    best = (d, k);
+                }
             }
         }
         face_of[best.1]
@@ -346,7 +363,10 @@ impl Model {
     /// each mesh of a mesh model): build it once per batch.
     pub fn prepare_rays(&self) -> ModelRays<'_> {
         let prepared = match &self.faces {
-            Faces::Surfaces { merged, .. } => RayTargets::Surface(PreparedSurface::for_many_rays(merged)),
+            // Whole patches, as the one-at-a-time `raycast`, so that a batch's
+            // answers are those calls' to the last bit (ray pieces find the
+            // same hits to the tolerance, not to the bit).
+            Faces::Surfaces { merged, .. } => RayTargets::Surface(PreparedSurface::new(merged)),
             Faces::Meshes(ms) => RayTargets::Meshes(ms.iter().map(PreparedMesh::new).collect()),
             Faces::Curves(_) | Faces::Metaballs(_) => RayTargets::Direct,
         };
