@@ -181,7 +181,7 @@ impl Model {
             // Formed once here, not on a batch's first query: the hierarchy
             // and each patch's squared-distance nets.
             merged.bvh();
-            merged.distance_nets();
+            merged.prepare_distance_nets();
             let boxes = merged.patches.iter().map(|p| p.bezier.control_box()).collect();
             Ok(Model { faces: Faces::Surfaces { merged, face_of, boxes }, count, dim: 3 })
         } else if matches!(first, Shape::TriangleMesh(_)) {

@@ -223,14 +223,16 @@ impl SurfacePatch {
 }
 
 /// A surface made of rational Bézier patches, with a bounding volume
-/// hierarchy over them built on first use ([`Surface::bvh`]).
+/// hierarchy over them built on first use ([`Surface::bvh`]) and each
+/// patch's squared-distance nets ([`Surface::distance_nets`]).
 #[derive(Clone, Debug)]
 pub struct Surface {
     /// The patches (build with [`Surface::new`]; changing them after a
-    /// query has built the hierarchy leaves it stale).
+    /// query has built the hierarchy or the nets leaves those stale).
     pub patches: Vec<SurfacePatch>,
     bvh: std::sync::OnceLock<bvh::Bvh>,
-    distance_nets: std::sync::OnceLock<Vec<distance_nets::DistanceNets>>,
+    /// One cell per patch, each formed on its patch's first use.
+    distance_nets: std::sync::OnceLock<Vec<std::sync::OnceLock<distance_nets::DistanceNets>>>,
 }
 
 impl PartialEq for Surface {
@@ -266,10 +268,24 @@ impl Surface {
         })
     }
 
-    /// Each patch's squared-distance nets (formed once, on first use), for
-    /// sphere tests against many centers.
-    pub fn distance_nets(&self) -> &[distance_nets::DistanceNets] {
-        self.distance_nets.get_or_init(|| self.patches.iter().map(|p| distance_nets::DistanceNets::new(&p.bezier)).collect())
+    /// Patch k's squared-distance nets, for sphere tests and point
+    /// distances against many centers: formed on the patch's first use
+    /// (a query that visits two patches of a thousand forms two).
+    ///
+    /// # Panics
+    /// If k is not a patch index.
+    pub fn distance_nets(&self, k: usize) -> &distance_nets::DistanceNets {
+        let cells = self.distance_nets.get_or_init(|| (0..self.patches.len()).map(|_| std::sync::OnceLock::new()).collect());
+        cells[k].get_or_init(|| distance_nets::DistanceNets::new(&self.patches[k].bezier))
+    }
+
+    /// Forms every patch's distance nets now (for a model that will answer
+    /// many queries: a batch then does not pay them inside its first
+    /// answers).
+    pub fn prepare_distance_nets(&self) {
+        for k in 0..self.patches.len() {
+            self.distance_nets(k);
+        }
     }
 
     /// All control points of all patches.

@@ -361,7 +361,7 @@ pub fn closest_points_surface_point(
             let patch = &surface.patches[k];
             let bez = &patch.bezier;
             best = best.min(seed_distance(bez, q));
-            let mut bounds = Bounds::from_nets(bez, &surface.distance_nets()[k], q);
+            let mut bounds = Bounds::from_nets(bez, surface.distance_nets(k), q);
             let screened = screen(&bounds, patch, q, tol, &mut best, &mut found);
             let survivors = &screened.survivors;
             if screened.kept.is_empty() {

@@ -154,13 +154,12 @@ pub fn touches_surface_sphere(surface: &Surface, sphere: &Sphere, opts: &QueryOp
     // Subtrees whose box is farther than R + tol from the center are skipped
     // whole (the box test of each patch, applied to groups of patches).
     let reach = sphere.radius + tol;
-    let nets = surface.distance_nets();
     let mut scratch: smallvec::SmallVec<[f64; 64]> = smallvec::SmallVec::new();
     let maybe = surface.bvh().search(
         |b| b.distance_to_point(&sphere.center) <= reach,
         |k| {
             // (The hierarchy has tested the patch's control box.)
-            let n = &nets[k];
+            let n = surface.distance_nets(k);
             if n.corners().iter().any(|p| math::dist(p, &sphere.center) <= sphere.radius) {
                 return true;
             }
