@@ -25,6 +25,11 @@ pub mod rational;
 
 use smallvec::SmallVec;
 
+/// Roundoff allowance, in ulps per basis function, for a polynomial formed by
+/// products and sums of Bernstein coefficients (each coefficient of a
+/// product of degrees n and m sums up to min(n, m) + 1 terms).
+pub const FORMATION_ULPS: f64 = 4.0;
+
 /// Coefficient storage: inline up to degree 15, on the heap beyond.
 pub type Coeffs = SmallVec<[f64; 16]>;
 

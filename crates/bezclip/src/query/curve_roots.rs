@@ -41,10 +41,9 @@ pub struct CurveStretch {
     pub s0: f64,
 }
 
-/// Roundoff allowance, in ulps per basis function, for a polynomial formed by
-/// products and sums of Bernstein coefficients (each coefficient of a
-/// product of degrees n and m sums up to min(n, m) + 1 terms).
-pub const FORMATION_ULPS: f64 = 4.0;
+/// The toolkit's roundoff allowance per basis function (kept here too for
+/// the query kernels that import it from this module).
+pub use crate::bernstein::FORMATION_ULPS;
 
 /// The roundoff envelope of a polynomial whose terms are bounded
 /// coefficientwise by `term_bound` (nonnegative coefficients).

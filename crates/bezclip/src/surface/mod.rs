@@ -276,7 +276,11 @@ impl Surface {
     /// If k is not a patch index.
     pub fn distance_nets(&self, k: usize) -> &distance_nets::DistanceNets {
         let cells = self.distance_nets.get_or_init(|| (0..self.patches.len()).map(|_| std::sync::OnceLock::new()).collect());
-        cells[k].get_or_init(|| distance_nets::DistanceNets::new(&self.patches[k].bezier))
+        cells[k].get_or_init(|| {
+            let b = &self.patches[k].bezier;
+            let (lo, hi) = b.control_box();
+            distance_nets::DistanceNets::new(b, &crate::math::scale(&crate::math::add_scaled(&lo, &hi, 1.0), 0.5))
+        })
     }
 
     /// Forms every patch's distance nets now (for a model that will answer

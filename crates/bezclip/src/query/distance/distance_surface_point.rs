@@ -129,9 +129,8 @@ impl Bounds {
         let w = patch.weight();
         let x = patch.numerators();
         let offsets = [x[0].add_scaled(w, -q[0]), x[1].add_scaled(w, -q[1]), x[2].add_scaled(w, -q[2])];
-        let d2 = nets.squared_offset(q);
-        let w2 = nets.weight_squared().clone();
-        let roundoff = nets.roundoff(q, 0.0);
+        let (d2, roundoff) = nets.squared_offset(q);
+        let w2 = nets.weight_squared();
         Self { d2_cell: d2.clone(), w2_cell: w2.clone(), d2, w2, roundoff, offsets, weight: w.clone() }
     }
 

@@ -5,7 +5,7 @@
 //! (the patch restricted to a (u, v) box, with its place in the surface's
 //! parameters); a part is tested against the ball B(m, r + ρ) of a path
 //! piece by the sign test of equation 11
-//! (`BallTest`, the test of `patch_may_touch_sphere` prepared once per
+//! ([`DistanceNets`], the test of `patch_may_touch_sphere` prepared once per
 //! sub-patch: the control box first, then every
 //! coefficient of N_e = Σ_c (X_c - m_c W)² - (r + ρ + tol)² W² beyond its
 //! roundoff bound). Failing sub-patches are split in four down to the cap
@@ -16,19 +16,18 @@
 //! (`sweep::min_gap_sweep`) with the same parts and the same
 //! distance kernel.
 
-use crate::bernstein::bivariate::Bernstein2;
 use crate::math::{self, Vec3};
-use crate::query::curve_roots::FORMATION_ULPS;
 use crate::query::distance::distance_surface_point::closest_points_surface_point;
 use crate::query::{Place, QueryError, QueryOptions, QueryStats};
 use crate::shape::{Sphere, SweptSphere};
+use crate::surface::distance_nets::DistanceNets;
 use crate::surface::{RationalBezierSurface, Surface, SurfacePatch};
 
 use super::sweep::{first_contact_sweep, min_gap_sweep, SweepTarget};
 use super::FirstContactResult;
 
 /// A sub-patch and where it sits in the surface's parameters, with the
-/// sphere test of equation 11 prepared for any ball (see `BallTest`).
+/// sphere test of equation 11 prepared for any ball (see `DistanceNets`).
 #[derive(Clone, Debug)]
 pub(crate) struct SubPatch {
     /// The patch restricted to its box, on \[0, 1\]², with its surface map.
@@ -39,10 +38,10 @@ pub(crate) struct SubPatch {
     /// Diagonal of its control box.
     size: f64,
     /// Formed on the first ball that the control box does not rule out.
-    test: std::sync::Arc<std::sync::OnceLock<BallTest>>,
+    test: std::sync::Arc<std::sync::OnceLock<DistanceNets>>,
     /// The parent's test and this part's local box in the parent, to
     /// derive the test from (when the parent's was formed).
-    parent: Option<(std::sync::Arc<std::sync::OnceLock<BallTest>>, [f64; 4])>,
+    parent: Option<(std::sync::Arc<std::sync::OnceLock<DistanceNets>>, [f64; 4])>,
 }
 
 impl SubPatch {
@@ -55,126 +54,11 @@ impl SubPatch {
         bezier: RationalBezierSurface,
         u_range: [f64; 2],
         v_range: [f64; 2],
-        parent: Option<(std::sync::Arc<std::sync::OnceLock<BallTest>>, [f64; 4])>,
+        parent: Option<(std::sync::Arc<std::sync::OnceLock<DistanceNets>>, [f64; 4])>,
     ) -> Self {
         let (lo, hi) = bezier.control_box();
         let test = std::sync::Arc::new(std::sync::OnceLock::new());
         Self { parent, size: math::dist(&lo, &hi), lo, hi, test, patch: SurfacePatch { bezier, u_range, v_range } }
-    }
-}
-
-/// The sphere-test numerator of equation 11 for every ball at once. With
-/// Y_c = X_c - o_c·W (the patch about the middle o of its box) and
-/// d = m - o for a ball (m, R),
-///
-/// ```text
-/// N_e = Σ_c (Y_c - d_c W)² - R² W² = A - 2 Σ_c d_c B_c + (|d|² - R²) W²,
-/// A = Σ_c Y_c²,  B_c = Y_c W,
-/// ```
-///
-/// formed by toolkit products (degrees (2m, 2n)) for a whole patch; a
-/// sub-patch's are its parent's restricted to the sub-box (restriction
-/// commutes with products) and moved to the sub-patch's own middle o' by
-/// the same identity with δ = o' - o (A' = A - 2 δ·B + |δ|² W²,
-/// B' = B - δ W²). A ball then costs one linear combination of their
-/// coefficients. Each of A, B_c, W² carries an absolute bound of its
-/// coefficients' errors: the products' roundoff at formation (products of
-/// coefficient bounds bound the coefficients of products, F·ε·K per term,
-/// F = [`FORMATION_ULPS`], K = (m+1)(n+1) + 8), grown at every restriction
-/// by 4·(2m + 2n)·ε·max|p| and at every move by 4·ε of the magnitudes
-/// combined. "Every coefficient of N_e above its error bound" proves
-/// |S - m| > R on the whole sub-patch, as in `patch_may_touch_sphere`.
-#[derive(Debug)]
-pub(crate) struct BallTest {
-    origin: Vec3,
-    a: Bernstein2,
-    b: [Bernstein2; 3],
-    w2: Bernstein2,
-    /// Largest |coefficient| of A, B_c, W².
-    a_max: f64,
-    b_max: [f64; 3],
-    w2_max: f64,
-    /// Absolute error bounds of the coefficients of A, B_c, W².
-    a_err: f64,
-    b_err: [f64; 3],
-    w2_err: f64,
-}
-
-impl BallTest {
-    fn with_polynomials(origin: Vec3, a: Bernstein2, b: [Bernstein2; 3], w2: Bernstein2, a_err: f64, b_err: [f64; 3], w2_err: f64) -> Self {
-        let (a_max, w2_max) = (a.max_abs(), w2.max_abs());
-        let b_max = std::array::from_fn(|c| b[c].max_abs());
-        Self { origin, a, b, w2, a_max, b_max, w2_max, a_err, b_err, w2_err }
-    }
-
-    fn new(patch: &RationalBezierSurface, origin: &Vec3) -> Self {
-        let (du, dv) = (2 * patch.degree_u(), 2 * patch.degree_v());
-        let x = patch.numerators();
-        let w = patch.weight();
-        let y: [Bernstein2; 3] = std::array::from_fn(|c| x[c].add_scaled(w, -origin[c]));
-        let wmax = w.max_abs();
-        let ym: [f64; 3] = std::array::from_fn(|c| y[c].max_abs());
-        let ybm: [f64; 3] = std::array::from_fn(|c| x[c].max_abs() + origin[c].abs() * wmax);
-        let k = ((patch.degree_u() + 1) * (patch.degree_v() + 1) + 8) as f64;
-        let fe = FORMATION_ULPS * f64::EPSILON;
-        let a = y[0].mul(&y[0]).add(&y[1].mul(&y[1])).add(&y[2].mul(&y[2])).elevate_to(du, dv);
-        let (b, w2) = if patch.is_polynomial() {
-            // W is the constant w: B_c = w·Y_c and W² = w², elevated by the
-            // toolkit.
-            let w0 = w.coeffs()[0];
-            (std::array::from_fn(|c| y[c].scale(w0).elevate_to(du, dv)), Bernstein2::constant(w0 * w0, du, dv))
-        } else {
-            (std::array::from_fn(|c| y[c].mul(w).elevate_to(du, dv)), w.mul(w).elevate_to(du, dv))
-        };
-        let a_err = fe * (2.0 * (0..3).map(|c| ym[c] * ybm[c]).sum::<f64>() + k * ym.iter().map(|v| v * v).sum::<f64>());
-        let b_err = std::array::from_fn(|c| fe * k * (ym[c] + ybm[c]) * wmax);
-        let w2_err = fe * k * wmax * wmax;
-        Self::with_polynomials(*origin, a, b, w2, a_err, b_err, w2_err)
-    }
-
-    /// The test of the sub-patch on \[u0, u1\] × \[v0, v1\] (local
-    /// parameters) about `origin`, from this one (see the type's doc).
-    fn restrict(&self, u0: f64, u1: f64, v0: f64, v1: f64, origin: &Vec3) -> Self {
-        let eps = f64::EPSILON;
-        let grow = 4.0 * (self.a.degree_u() + self.a.degree_v()) as f64 * eps;
-        let a = self.a.restrict(u0, u1, v0, v1);
-        let b: [Bernstein2; 3] = std::array::from_fn(|c| self.b[c].restrict(u0, u1, v0, v1));
-        // A polynomial patch's W² is a constant: restricting it changes nothing.
-        let w2 =
-            if self.w2.coeffs().iter().all(|&c| c == self.w2.coeffs()[0]) { self.w2.clone() } else { self.w2.restrict(u0, u1, v0, v1) };
-        let (am, wm) = (a.max_abs(), w2.max_abs());
-        let bm: [f64; 3] = std::array::from_fn(|c| b[c].max_abs());
-        let d = math::sub(origin, &self.origin);
-        let dd = math::dot(&d, &d);
-        let w2_err = self.w2_err + grow * wm;
-        let b_err_r: [f64; 3] = std::array::from_fn(|c| self.b_err[c] + grow * bm[c]);
-        let a_err_r = self.a_err + grow * am;
-        let a_err = a_err_r
-            + (0..3).map(|c| 2.0 * d[c].abs() * b_err_r[c]).sum::<f64>()
-            + dd * w2_err
-            + 4.0 * eps * (am + (0..3).map(|c| 2.0 * d[c].abs() * bm[c]).sum::<f64>() + dd * wm);
-        let b_err = std::array::from_fn(|c| b_err_r[c] + d[c].abs() * w2_err + 4.0 * eps * (bm[c] + d[c].abs() * wm));
-        let mut a_moved = a.add_scaled(&b[0], -2.0 * d[0]).add_scaled(&b[1], -2.0 * d[1]).add_scaled(&b[2], -2.0 * d[2]);
-        a_moved = a_moved.add_scaled(&w2, dd);
-        let b_moved: [Bernstein2; 3] = std::array::from_fn(|c| b[c].add_scaled(&w2, -d[c]));
-        Self::with_polynomials(*origin, a_moved, b_moved, w2, a_err, b_err, w2_err)
-    }
-
-    /// False proves |S - ball.center| > ball.radius on the whole sub-patch.
-    fn may_meet(&self, ball: &Sphere) -> bool {
-        let d = math::sub(&ball.center, &self.origin);
-        let r2 = ball.radius * ball.radius;
-        let d2 = math::dot(&d, &d);
-        let c_w = d2 - r2;
-        let eps = f64::EPSILON;
-        let err = self.a_err
-            + (d2 + r2) * self.w2_err
-            + (0..3).map(|c| 2.0 * d[c].abs() * self.b_err[c]).sum::<f64>()
-            + 4.0 * eps * (self.a_max + (0..3).map(|c| 2.0 * d[c].abs() * self.b_max[c]).sum::<f64>() + (d2 + r2) * self.w2_max);
-        let (a, w2) = (self.a.coeffs(), self.w2.coeffs());
-        let (b0, b1, b2) = (self.b[0].coeffs(), self.b[1].coeffs(), self.b[2].coeffs());
-        let (e0, e1, e2) = (2.0 * d[0], 2.0 * d[1], 2.0 * d[2]);
-        (0..a.len()).any(|k| a[k] + c_w * w2[k] - e0 * b0[k] - e1 * b1[k] - e2 * b2[k] <= err)
     }
 }
 
@@ -272,7 +156,7 @@ impl SweepTarget for SurfaceTarget<'_> {
         part.test
             .get_or_init(|| match &part.parent {
                 Some((p, [u0, u1, v0, v1])) if p.get().is_some() => p.get().expect("formed").restrict(*u0, *u1, *v0, *v1, &mid),
-                _ => BallTest::new(&part.patch.bezier, &mid),
+                _ => DistanceNets::new(&part.patch.bezier, &mid),
             })
             .may_meet(&grown)
     }
@@ -350,63 +234,4 @@ pub fn first_contact_surface(
     let (gap, at) = min_gap_sweep(&swept.path, swept.radius, &target, opts, stats)?
         .ok_or_else(|| crate::query::distance::distance_surface_point::no_patches("first_contact"))?;
     Ok(FirstContactResult::miss(gap.max(0.0), at))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn patch() -> RationalBezierSurface {
-        let pts: Vec<Vec<Vec3>> = (0..4)
-            .map(|i| (0..3).map(|j| [i as f64 * 0.7 - 1.0, j as f64 * 0.9 - 0.8, ((i * 3 + j * 5) % 7) as f64 * 0.15]).collect())
-            .collect();
-        let w: Vec<Vec<f64>> = (0..4).map(|i| (0..3).map(|j| 0.5 + ((i + 2 * j) % 4) as f64 * 0.4).collect()).collect();
-        RationalBezierSurface::new(&pts, Some(&w))
-    }
-
-    #[test]
-    fn a_derived_test_is_the_fresh_one() {
-        let p = patch();
-        let root = BallTest::new(&p, &[0.1, -0.2, 0.3]);
-        let sub = p.restrict(0.25, 0.5, 0.5, 1.0);
-        let o = [-0.4, 0.3, 0.2];
-        let derived = root.restrict(0.25, 0.5, 0.5, 1.0, &o);
-        let fresh = BallTest::new(&sub, &o);
-        let close = |x: &Bernstein2, y: &Bernstein2, err: f64| x.coeffs().iter().zip(y.coeffs()).all(|(a, b)| (a - b).abs() <= err + 1e-14);
-        assert!(close(&derived.a, &fresh.a, derived.a_err + fresh.a_err));
-        for c in 0..3 {
-            assert!(close(&derived.b[c], &fresh.b[c], derived.b_err[c] + fresh.b_err[c]));
-        }
-        assert!(close(&derived.w2, &fresh.w2, derived.w2_err + fresh.w2_err));
-    }
-
-    #[test]
-    fn a_derived_test_of_a_polynomial_patch_is_the_fresh_one() {
-        let pts: Vec<Vec<Vec3>> =
-            (0..4).map(|i| (0..4).map(|j| [i as f64 * 0.5, j as f64 * 0.4, ((i * 5 + j * 3) % 4) as f64 * 0.2]).collect()).collect();
-        let p = RationalBezierSurface::new(&pts, None);
-        let o = [0.3, 0.5, 0.1];
-        let derived = BallTest::new(&p, &[0.1, -0.2, 0.3]).restrict(0.5, 0.75, 0.25, 0.5, &o);
-        let fresh = BallTest::new(&p.restrict(0.5, 0.75, 0.25, 0.5), &o);
-        let close = |x: &Bernstein2, y: &Bernstein2, err: f64| x.coeffs().iter().zip(y.coeffs()).all(|(a, b)| (a - b).abs() <= err + 1e-14);
-        assert!(close(&derived.a, &fresh.a, derived.a_err + fresh.a_err));
-        for c in 0..3 {
-            assert!(close(&derived.b[c], &fresh.b[c], derived.b_err[c] + fresh.b_err[c]));
-        }
-        assert!(close(&derived.w2, &fresh.w2, derived.w2_err + fresh.w2_err));
-    }
-
-    #[test]
-    fn the_test_never_rules_out_a_ball_that_meets_the_patch() {
-        let p = patch();
-        let sub = p.restrict(0.25, 0.5, 0.5, 1.0);
-        let derived = BallTest::new(&p, &[0.0; 3]).restrict(0.25, 0.5, 0.5, 1.0, &[-0.4, 0.3, 0.2]);
-        for k in 0..200 {
-            let (u, v) = ((k % 13) as f64 / 12.0, (k / 13 % 16) as f64 / 15.0);
-            let x = sub.eval(u, v);
-            let c = [x[0] + 0.3, x[1] - 0.1, x[2] + 0.2];
-            let touching = Sphere { center: c, radius: math::dist(&x, &c) };
-            assert!(derived.may_meet(&touching), "ball through S({u}, {v}) ruled out");
-        }
-    }
 }

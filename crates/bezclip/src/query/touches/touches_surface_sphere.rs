@@ -146,25 +146,22 @@ pub fn patch_may_touch_sphere(patch: &RationalBezierSurface, sphere: &Sphere, to
 /// `touches`: false proves that no point of the surface is within the
 /// tolerance of the ball (solid: a surface inside the ball touches it).
 /// Each patch left by the hierarchy is tested as in
-/// [`patch_may_touch_sphere`], with N_e formed from the surface's
-/// [`crate::surface::distance_nets`] (one linear combination of five nets
-/// for each center, against their roundoff bound).
+/// [`patch_may_touch_sphere`], with N_e formed from the patch's
+/// [`crate::surface::distance_nets::DistanceNets`] (one linear combination
+/// of five nets for each center, against their error bound).
 pub fn touches_surface_sphere(surface: &Surface, sphere: &Sphere, opts: &QueryOptions) -> TouchesResult {
     let tol = opts.tolerance;
     // Subtrees whose box is farther than R + tol from the center are skipped
     // whole (the box test of each patch, applied to groups of patches).
     let reach = sphere.radius + tol;
-    let mut scratch: smallvec::SmallVec<[f64; 64]> = smallvec::SmallVec::new();
     let maybe = surface.bvh().search(
         |b| b.distance_to_point(&sphere.center) <= reach,
         |k| {
             // (The hierarchy has tested the patch's control box.)
-            let n = surface.distance_nets(k);
-            if n.corners().iter().any(|p| math::dist(p, &sphere.center) <= sphere.radius) {
+            if surface.patches[k].bezier.corners().iter().any(|p| math::dist(p, &sphere.center) <= sphere.radius) {
                 return true;
             }
-            scratch.resize(n.len(), 0.0);
-            !n.numerator_above(&sphere.center, reach, n.roundoff(&sphere.center, reach), &mut scratch)
+            surface.distance_nets(k).may_meet(&Sphere { center: sphere.center, radius: reach })
         },
     );
     TouchesResult { maybe }
