@@ -134,7 +134,11 @@ impl DistanceNets {
         let err = self.numerator_error(&ball.center, ball.radius);
         let d = math::sub(&ball.center, &self.origin);
         let c_w = math::dot(&d, &d) - ball.radius * ball.radius;
-        (0..self.a.coeffs().len()).any(|k| self.numerator_coeff(k, &d, c_w) <= err)
+        let (e0, e1, e2) = (2.0 * d[0], 2.0 * d[1], 2.0 * d[2]);
+        let (b0, b1, b2) = (self.b[0].coeffs(), self.b[1].coeffs(), self.b[2].coeffs());
+        let n = self.a.coeffs().len();
+        let (a, w2, b0, b1, b2) = (&self.a.coeffs()[..n], &self.w2.coeffs()[..n], &b0[..n], &b1[..n], &b2[..n]);
+        (0..n).any(|k| a[k] + c_w * w2[k] - e0 * b0[k] - e1 * b1[k] - e2 * b2[k] <= err)
     }
 
     /// |X - qW|² (N_e for r = 0, degrees (2m, 2n)) and the error bound of

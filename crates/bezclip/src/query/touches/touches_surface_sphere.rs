@@ -157,10 +157,9 @@ pub fn touches_surface_sphere(surface: &Surface, sphere: &Sphere, opts: &QueryOp
     let maybe = surface.bvh().search(
         |b| b.distance_to_point(&sphere.center) <= reach,
         |k| {
-            // (The hierarchy has tested the patch's control box.)
-            if surface.patches[k].bezier.corners().iter().any(|p| math::dist(p, &sphere.center) <= sphere.radius) {
-                return true;
-            }
+            // (The hierarchy has tested the patch's control box; a corner
+            // inside the ball is a coefficient of N_e below zero, where the
+            // scan stops.)
             surface.distance_nets(k).may_meet(&Sphere { center: sphere.center, radius: reach })
         },
     );
