@@ -117,16 +117,33 @@ const WHOLE_SURFACE_PARTS: usize = 1;
 /// The patch a place lies on: of those whose parameter box holds its
 /// parameters, the one that puts them nearest its point (the patches of a
 /// list of surfaces share parameter boxes).
+/// The candidates are the patches whose control box holds the point (to
+/// a roundoff margin), found through the surface's hierarchy; all patches
+/// when none does.
 fn patch_of<'a>(surface: &'a Surface, place: &Place) -> Option<&'a SurfacePatch> {
     let (u, v) = (place.param[0], place.param[1]);
     let local = |x: f64, [a, b]: [f64; 2]| if b > a { (x - a) / (b - a) } else { 0.0 };
-    surface
-        .patches
-        .iter()
-        .filter(|p| (p.u_range[0]..=p.u_range[1]).contains(&u) && (p.v_range[0]..=p.v_range[1]).contains(&v))
-        .map(|p| (math::dist(&p.bezier.eval(local(u, p.u_range), local(v, p.v_range)), &place.point), p))
-        .min_by(|a, b| a.0.total_cmp(&b.0))
-        .map(|(_, p)| p)
+    let holds = |p: &SurfacePatch| (p.u_range[0]..=p.u_range[1]).contains(&u) && (p.v_range[0]..=p.v_range[1]).contains(&v);
+    let gap = |p: &SurfacePatch| math::dist(&p.bezier.eval(local(u, p.u_range), local(v, p.v_range)), &place.point);
+    let margin = 1e-12 * (1.0 + math::norm(&place.point));
+    let mut best: Option<(f64, usize)> = None;
+    surface.bvh().search(
+        |b| b.distance_to_point(&place.point) <= margin,
+        |k| {
+            let p = &surface.patches[k];
+            if holds(p) {
+                let d = gap(p);
+                if best.is_none_or(|(e, _)| d < e) {
+                    best = Some((d, k));
+                }
+            }
+            false
+        },
+    );
+    if let Some((_, k)) = best {
+        return Some(&surface.patches[k]);
+    }
+    surface.patches.iter().filter(|p| holds(p)).map(|p| (gap(p), p)).min_by(|a, b| a.0.total_cmp(&b.0)).map(|(_, p)| p)
 }
 
 /// The surface as a sweep target.
