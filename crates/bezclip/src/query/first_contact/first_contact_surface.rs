@@ -30,8 +30,9 @@ use super::FirstContactResult;
 /// sphere test of equation 11 prepared for any ball (see `DistanceNets`).
 #[derive(Clone, Debug)]
 pub(crate) struct SubPatch {
-    /// The patch restricted to its box, on \[0, 1\]², with its surface map.
-    patch: SurfacePatch,
+    /// The patch restricted to its box, on \[0, 1\]², with its surface map
+    /// (shared: parts are cloned into every s-interval that keeps them).
+    patch: std::sync::Arc<SurfacePatch>,
     /// Its control box.
     lo: Vec3,
     hi: Vec3,
@@ -42,6 +43,9 @@ pub(crate) struct SubPatch {
     /// The parent's test and this part's local box in the parent, to
     /// derive the test from (when the parent's was formed).
     parent: Option<(std::sync::Arc<std::sync::OnceLock<DistanceNets>>, [f64; 4])>,
+    /// Its four quarters, formed on the first split and shared by every
+    /// s-interval that splits it again.
+    children: std::sync::Arc<std::sync::OnceLock<Vec<SubPatch>>>,
 }
 
 impl SubPatch {
@@ -58,7 +62,8 @@ impl SubPatch {
     ) -> Self {
         let (lo, hi) = bezier.control_box();
         let test = std::sync::Arc::new(std::sync::OnceLock::new());
-        Self { parent, size: math::dist(&lo, &hi), lo, hi, test, patch: SurfacePatch { bezier, u_range, v_range } }
+        let patch = std::sync::Arc::new(SurfacePatch { bezier, u_range, v_range });
+        Self { parent, size: math::dist(&lo, &hi), lo, hi, test, patch, children: std::sync::Arc::default() }
     }
 }
 
@@ -186,12 +191,15 @@ impl SweepTarget for SurfaceTarget<'_> {
         let sub = |s0: f64, s1: f64, t0: f64, t1: f64, ur: [f64; 2], vr: [f64; 2]| {
             SubPatch::child(b.restrict(s0, s1, t0, t1), ur, vr, Some((part.test.clone(), [s0, s1, t0, t1])))
         };
-        Some(vec![
-            sub(0.0, 0.5, 0.0, 0.5, [u0, um], [v0, vm]),
-            sub(0.5, 1.0, 0.0, 0.5, [um, u1], [v0, vm]),
-            sub(0.0, 0.5, 0.5, 1.0, [u0, um], [vm, v1]),
-            sub(0.5, 1.0, 0.5, 1.0, [um, u1], [vm, v1]),
-        ])
+        let quarters = part.children.get_or_init(|| {
+            vec![
+                sub(0.0, 0.5, 0.0, 0.5, [u0, um], [v0, vm]),
+                sub(0.5, 1.0, 0.0, 0.5, [um, u1], [v0, vm]),
+                sub(0.0, 0.5, 0.5, 1.0, [u0, um], [vm, v1]),
+                sub(0.5, 1.0, 0.5, 1.0, [um, u1], [vm, v1]),
+            ]
+        });
+        Some(quarters.clone())
     }
 
     fn size(&self, part: &SubPatch) -> f64 {
@@ -221,7 +229,7 @@ impl SweepTarget for SurfaceTarget<'_> {
             if best.as_ref().is_some_and(|b| math::box_distance(&part.lo, &part.hi, x) > b.0) {
                 continue;
             }
-            let one = Surface::new(vec![part.patch.clone()]);
+            let one = Surface::new(vec![(*part.patch).clone()]);
             let c = closest_points_surface_point(&one, x, opts, stats)?;
             if let Some(place) = c.places.into_iter().next() {
                 let (d, place) = polish_foot(&part.patch, x, place);
