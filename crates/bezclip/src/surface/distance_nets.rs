@@ -102,10 +102,21 @@ impl DistanceNets {
             + dd * w2_err
             + 4.0 * eps * (am + (0..3).map(|c| 2.0 * d[c].abs() * bm[c]).sum::<f64>() + dd * wm);
         let b_err = std::array::from_fn(|c| b_err_r[c] + d[c].abs() * w2_err + 4.0 * eps * (bm[c] + d[c].abs() * wm));
-        let mut a_moved = a.add_scaled(&b[0], -2.0 * d[0]).add_scaled(&b[1], -2.0 * d[1]).add_scaled(&b[2], -2.0 * d[2]);
-        a_moved = a_moved.add_scaled(&w2, dd);
-        let b_moved: [Bernstein2; 3] = std::array::from_fn(|c| b[c].add_scaled(&w2, -d[c]));
-        Self::with_polynomials(*origin, a_moved, b_moved, w2, a_err, b_err, w2_err)
+        // The move to `origin` in place: A' = A - 2 δ·B + |δ|² W², B' = B - δ W²
+        // (all nets at the same degrees).
+        let (mut a, mut b) = (a, b);
+        {
+            let w = w2.coeffs();
+            let [b0, b1, b2] = &mut b;
+            let (b0, b1, b2) = (b0.coeffs_mut(), b1.coeffs_mut(), b2.coeffs_mut());
+            for (k, x) in a.coeffs_mut().iter_mut().enumerate() {
+                *x += -2.0 * (d[0] * b0[k] + d[1] * b1[k] + d[2] * b2[k]) + dd * w[k];
+                b0[k] -= d[0] * w[k];
+                b1[k] -= d[1] * w[k];
+                b2[k] -= d[2] * w[k];
+            }
+        }
+        Self::with_polynomials(*origin, a, b, w2, a_err, b_err, w2_err)
     }
 
     /// The error bound of every coefficient of N_e for a ball about
