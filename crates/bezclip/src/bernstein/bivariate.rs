@@ -565,9 +565,13 @@ pub struct TensorJet {
 impl TensorJet {
     /// The basis of degrees (m, n) at (u, v) (any real u, v).
     pub fn new(m: usize, n: usize, u: f64, v: f64) -> Self {
-        let (bu, du, ddu) = super::basis_with_derivatives(m, u);
-        let (bv, dv, ddv) = super::basis_with_derivatives(n, v);
-        Self { u: [bu, du, ddu], v: [bv, dv, ddv] }
+        let zeros = |k: usize| -> Coeffs { smallvec::smallvec![0.0; k + 1] };
+        let mut jet = Self { u: [zeros(m), zeros(m), zeros(m)], v: [zeros(n), zeros(n), zeros(n)] };
+        let [bu, du, ddu] = &mut jet.u;
+        super::basis_with_derivatives_into(m, u, bu, du, ddu);
+        let [bv, dv, ddv] = &mut jet.v;
+        super::basis_with_derivatives_into(n, v, bv, dv, ddv);
+        jet
     }
 
     /// (p, p_u, p_v, p_uu, p_uv, p_vv) of the row-major net `c` of the

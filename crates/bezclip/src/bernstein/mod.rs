@@ -385,41 +385,50 @@ pub fn basis_with_derivative(n: usize, t: f64) -> (Coeffs, Coeffs) {
 /// levels n - 2 and n - 1 of de Casteljau's triangle (see
 /// [`basis_with_derivative`]).
 pub fn basis_with_derivatives(n: usize, t: f64) -> (Coeffs, Coeffs, Coeffs) {
-    let s = 1.0 - t;
     let mut b: Coeffs = smallvec::smallvec![0.0; n + 1];
-    let mut d2: Coeffs = smallvec::smallvec![0.0; n + 1];
-    b[0] = 1.0;
-    let raise = |b: &mut Coeffs, r: usize| {
-        for i in (1..=r).rev() {
-            b[i] = s * b[i] + t * b[i - 1];
-        }
-        b[0] *= s;
-    };
-    for r in 1..n.saturating_sub(1) {
-        raise(&mut b, r);
-    }
-    // b is level n - 2 (for n >= 2).
-    if n >= 2 {
-        let c = (n * (n - 1)) as f64;
-        for i in 0..=n {
-            let at = |k: isize| if k >= 0 && (k as usize) <= n - 2 { b[k as usize] } else { 0.0 };
-            let i = i as isize;
-            d2[i as usize] = c * (at(i - 2) - 2.0 * at(i - 1) + at(i));
-        }
-        raise(&mut b, n - 1);
-    }
-    // b is level n - 1 (for n >= 1).
     let mut d: Coeffs = smallvec::smallvec![0.0; n + 1];
-    if n >= 1 {
-        let nf = n as f64;
-        for i in 0..=n {
-            let lo = if i > 0 { b[i - 1] } else { 0.0 };
-            let hi = if i < n { b[i] } else { 0.0 };
-            d[i] = nf * (lo - hi);
-        }
-        raise(&mut b, n);
+    let mut dd: Coeffs = smallvec::smallvec![0.0; n + 1];
+    basis_with_derivatives_into(n, t, &mut b, &mut d, &mut dd);
+    (b, d, dd)
+}
+
+/// [`basis_with_derivatives`] into `b`, `d`, `dd` (each at least n + 1
+/// long; overwritten).
+///
+/// # Panics
+/// If a slice is shorter than n + 1.
+pub fn basis_with_derivatives_into(n: usize, t: f64, b: &mut [f64], d: &mut [f64], dd: &mut [f64]) {
+    if n == 0 {
+        (b[0], d[0], dd[0]) = (1.0, 0.0, 0.0);
+        return;
     }
-    (b, d, d2)
+    let s = 1.0 - t;
+    // Level n - 1 into b[..n]; level n - 2 (for n >= 2) in d[..n - 1]
+    // on the way (d is free until the derivatives are written).
+    basis_into(n - 1, t, b);
+    b[n] = 0.0;
+    if n >= 2 {
+        basis_into(n - 2, t, d);
+        let c = (n * (n - 1)) as f64;
+        let at = |d: &[f64], k: usize| if k <= n - 2 { d[k] } else { 0.0 };
+        for i in 0..=n {
+            let (l2, l1) = (if i >= 2 { at(d, i - 2) } else { 0.0 }, if i >= 1 { at(d, i - 1) } else { 0.0 });
+            dd[i] = c * (l2 - 2.0 * l1 + at(d, i));
+        }
+    } else {
+        dd[..=n].iter_mut().for_each(|x| *x = 0.0);
+    }
+    let nf = n as f64;
+    d[0] = -nf * b[0];
+    for i in 1..=n {
+        d[i] = nf * (b[i - 1] - b[i]);
+    }
+    // Raise b to level n in place.
+    b[n] = t * b[n - 1];
+    for i in (1..n).rev() {
+        b[i] = s * b[i] + t * b[i - 1];
+    }
+    b[0] *= s;
 }
 
 /// (p(t), p'(t)) from one de Casteljau pass (any degree, any t).

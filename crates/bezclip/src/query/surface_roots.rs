@@ -63,12 +63,17 @@ pub(crate) type PatchEdge = (Curve, fn(f64) -> (f64, f64));
 
 /// The four edges of a patch: u = 0, u = 1 (curves in v), v = 0, v = 1.
 pub(crate) fn patch_edges(patch: &RationalBezierSurface) -> [PatchEdge; 4] {
-    [
-        (Curve::from_bezier(patch.iso_u(0.0)), |t| (0.0, t)),
-        (Curve::from_bezier(patch.iso_u(1.0)), |t| (1.0, t)),
-        (Curve::from_bezier(patch.iso_v(0.0)), |t| (t, 0.0)),
-        (Curve::from_bezier(patch.iso_v(1.0)), |t| (t, 1.0)),
-    ]
+    std::array::from_fn(|e| patch_edge(patch, e))
+}
+
+/// Edge `e` of [`patch_edges`] alone (0: u = 0, 1: u = 1, 2: v = 0, 3: v = 1).
+pub(crate) fn patch_edge(patch: &RationalBezierSurface, e: usize) -> PatchEdge {
+    match e {
+        0 => (Curve::from_bezier(patch.iso_u(0.0)), |t| (0.0, t)),
+        1 => (Curve::from_bezier(patch.iso_u(1.0)), |t| (1.0, t)),
+        2 => (Curve::from_bezier(patch.iso_v(0.0)), |t| (t, 0.0)),
+        _ => (Curve::from_bezier(patch.iso_v(1.0)), |t| (t, 1.0)),
+    }
 }
 
 /// A place on a patch at local (s, t).

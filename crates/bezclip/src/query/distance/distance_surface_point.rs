@@ -69,7 +69,7 @@ use crate::clip::bivariate::{ParamBox, Vanishing, Verdict};
 use crate::math::{self, Vec3};
 use crate::query::curve_roots::FORMATION_ULPS;
 use crate::query::distance::distance_curve_point::{closest_on_curve, result_from_gap};
-use crate::query::extrema::extrema_surface_point::{patch_edges, place_on_patch, PatchSystem, POINT_CELL_TOLS};
+use crate::query::extrema::extrema_surface_point::{patch_edge, place_on_patch, PatchSystem, POINT_CELL_TOLS};
 use crate::query::surface_roots::MAX_PARAM_TOL;
 use crate::query::{DistanceResult, Place, QueryError, QueryOptions, QueryStats};
 use crate::surface::distance_nets::DistanceNets;
@@ -393,10 +393,11 @@ pub fn closest_points_surface_point(
                 })
             };
             let vanishes = vanishing != Vanishing::Neither;
-            for (e, (curve, map)) in patch_edges(bez).into_iter().enumerate() {
+            for e in 0..4 {
                 if !vanishes && !touched(e) {
                     continue;
                 }
+                let (curve, map) = patch_edge(bez, e);
                 let (lo, hi) = curve.pieces[0].bezier.control_box();
                 if !vanishes && math::box_distance(&lo, &hi, q) > best + tol {
                     continue;
