@@ -10,36 +10,21 @@
 //!   rational octants); the step counts are printed once before timing.
 #![allow(missing_docs)]
 
-use bezclip::document;
 use bezclip::query::raycast::march::march;
 use bezclip::query::raycast::raycast_metaballs::raycast_metaballs_hits;
 use bezclip::query::raycast::raycast_surface::PreparedSurface;
 use bezclip::query::raycast::UnitRay;
 use bezclip::query::{QueryOptions, QueryStats};
 use bezclip::render::Camera;
-use bezclip::shape::{Ball, Metaballs, Shape};
+use bezclip::shape::{Ball, Metaballs};
 use bezclip::surface::{RationalBezierSurface, Surface, SurfacePatch};
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
+
+#[path = "support/teapot.rs"]
+mod teapot;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-
-fn teapot() -> Surface {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/teapot/teapot.json")).expect("teapot fixture");
-    let doc = document::parse(&text).expect("a valid document");
-    let patches = doc
-        .shapes
-        .values()
-        .flat_map(|s| match s {
-            Shape::Surface(s) => s.patches.clone(),
-            _ => Vec::new(),
-        })
-        .collect();
-    Surface::new(patches)
-}
-
-fn teapot_camera() -> Camera {
-    Camera { eye: [6.5, -8.0, 5.5], look_at: [0.2, 0.0, 1.4], up: [0.0, 0.0, 1.0], fov_deg: 32.0, width: 256, height: 192 }
-}
+use teapot::{teapot, teapot_camera};
 
 /// Casts the rows `rows` of the image; returns the hit count.
 fn cast_rows(s: &PreparedSurface, cam: &Camera, rows: impl Iterator<Item = usize>, opts: &QueryOptions) -> usize {

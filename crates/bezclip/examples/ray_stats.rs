@@ -3,21 +3,12 @@
 #![allow(missing_docs)]
 use bezclip::query::raycast::raycast_surface::PreparedSurface;
 use bezclip::query::{QueryOptions, QueryStats};
-use bezclip::render::Camera;
-use bezclip::shape::Shape;
-use bezclip::surface::Surface;
+#[path = "../benches/support/teapot.rs"]
+mod teapot;
+use teapot::{teapot, teapot_camera};
+
 fn main() {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/teapot/teapot.json")).unwrap();
-    let doc = bezclip::document::parse(&text).unwrap();
-    let patches = doc
-        .shapes
-        .values()
-        .flat_map(|s| match s {
-            Shape::Surface(s) => s.patches.clone(),
-            _ => vec![],
-        })
-        .collect();
-    let surface = Surface::new(patches);
+    let surface = teapot();
     // `whole` or `pieces` alone (for a profiler); both by default.
     let only = std::env::args().nth(1);
     if only.as_deref() != Some("pieces") {
@@ -30,7 +21,7 @@ fn main() {
 
 /// Casts the image at `s` and prints the time and the counts.
 fn run(name: &str, s: &PreparedSurface) {
-    let cam = Camera { eye: [6.5, -8.0, 5.5], look_at: [0.2, 0.0, 1.4], up: [0.0, 0.0, 1.0], fov_deg: 32.0, width: 256, height: 192 };
+    let cam = teapot_camera();
     let opts = QueryOptions::with_tolerance(1e-9);
     let mut st = QueryStats::default();
     let t = std::time::Instant::now();

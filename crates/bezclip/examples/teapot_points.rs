@@ -5,23 +5,14 @@
 #![allow(missing_docs)]
 use bezclip::query::distance::distance_surface_point::distance_surface_point;
 use bezclip::query::{QueryOptions, QueryStats};
-use bezclip::shape::Shape;
-use bezclip::surface::Surface;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+#[path = "../benches/support/teapot.rs"]
+mod teapot;
+
 fn main() {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/teapot/teapot.json")).unwrap();
-    let doc = bezclip::document::parse(&text).unwrap();
-    let patches: Vec<_> = doc
-        .shapes
-        .values()
-        .flat_map(|s| match s {
-            Shape::Surface(s) => s.patches.clone(),
-            _ => vec![],
-        })
-        .collect();
-    let surface = Surface::new(patches);
+    let surface = teapot::teapot();
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     let normal = |rng: &mut ChaCha8Rng| {
         // Box-Muller.

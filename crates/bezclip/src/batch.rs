@@ -50,9 +50,8 @@ use crate::surface::Surface;
 /// metaballs.
 #[derive(Clone, Debug, PartialEq)]
 enum Faces {
-    /// Surfaces merged into one; `face_of[k]` is the face of patch k,
-    /// `boxes[k]` its control box (kept for `Model::face_at`).
-    Surfaces { merged: Surface, face_of: Vec<usize>, boxes: Vec<(Vec3, Vec3)> },
+    /// Surfaces merged into one; `face_of[k]` is the face of patch k.
+    Surfaces { merged: Surface, face_of: Vec<usize> },
     /// Curves, one per face.
     Curves(Vec<Curve>),
     /// Triangle meshes, one per face.
@@ -182,8 +181,7 @@ impl Model {
             // and each patch's squared-distance nets.
             merged.bvh();
             merged.prepare_distance_nets();
-            let boxes = merged.patches.iter().map(|p| p.bezier.control_box()).collect();
-            Ok(Model { faces: Faces::Surfaces { merged, face_of, boxes }, count, dim: 3 })
+            Ok(Model { faces: Faces::Surfaces { merged, face_of }, count, dim: 3 })
         } else if matches!(first, Shape::TriangleMesh(_)) {
             let meshes = faces.into_iter().filter_map(|f| if let Shape::TriangleMesh(m) = f { Some(m) } else { None }).collect();
             Ok(Model { faces: Faces::Meshes(meshes), count, dim: 3 })
@@ -248,43 +246,15 @@ impl Model {
     }
 
     /// The face of the merged patch whose evaluation at the surface
-    /// parameters `param` lies nearest `point` (`boxes`: the patches'
-    /// control boxes). A model of one face needs no search.
-    fn face_at(merged: &Surface, face_of: &[usize], boxes: &[(Vec3, Vec3)], param: [f64; 2], point: &Vec3, tol: f64) -> usize {
+    /// parameters `param` lies nearest `point` ([`Surface::patch_at`]). A
+    /// model of one face needs no search.
+    fn face_at(merged: &Surface, face_of: &[usize], param: [f64; 2], point: &Vec3, tol: f64) -> usize {
         if face_of.first() == face_of.last() {
             return face_of[0];
         }
-        let local = |x: f64, r: [f64; 2]| if r[1] > r[0] { ((x - r[0]) / (r[1] - r[0])).clamp(0.0, 1.0) } else { 0.0 };
-        let gap =
-            |p: &crate::surface::SurfacePatch| math::dist(&p.bezier.eval(local(param[0], p.u_range), local(param[1], p.v_range)), point);
         // The point lies on the model (to the tolerance): its patch's box is
-        // within a few tolerances, and the hierarchy finds the few such.
-        let mut best = (f64::INFINITY, usize::MAX);
-        merged.bvh().search(
-            |b| b.distance_to_point(point) <= 4.0 * tol,
-            |k| {
-                let d = gap(&merged.patches[k]);
-                if d < best.0 {
-                    best = (d, k);
-                }
-                false
-            },
-        );
-        if best.1 == usize::MAX {
-            // Not near any box (a place off the model): every patch, nearest first.
-            best.1 = 0;
-            for (k, p) in merged.patches.iter().enumerate() {
-                let (lo, hi) = &boxes[k];
-                if math::box_distance(lo, hi, point) > 4.0 * tol + best.0 {
-                    continue;
-                }
-                let d = gap(p);
-                if d < best.0 {
-                    best = (d, k);
-                }
-            }
-        }
-        face_of[best.1]
+        // within a few tolerances.
+        face_of[merged.patch_at(param, point, 4.0 * tol).unwrap_or(0)]
     }
 
     /// The closest point of the model to `q` (z = 0 for a 2D model).
@@ -294,11 +264,11 @@ impl Model {
     pub fn closest_point(&self, q: &Vec3, opts: &QueryOptions) -> Result<ModelClosest, QueryError> {
         let mut stats = QueryStats::default();
         match &self.faces {
-            Faces::Surfaces { merged, face_of, boxes } => {
+            Faces::Surfaces { merged, face_of } => {
                 let r = distance_surface_point::distance_surface_point(merged, q, opts, &mut stats)?;
                 let (a, _) = r.closest.expect("the point kernel reports the closest pair");
                 let param = [a.param[0], a.param[1]];
-                let face = Self::face_at(merged, face_of, boxes, param, &a.point, opts.tolerance);
+                let face = Self::face_at(merged, face_of, param, &a.point, opts.tolerance);
                 Ok(ModelClosest { distance: r.distance, face, param, point: a.point })
             }
             Faces::Curves(curves) => {
@@ -336,10 +306,10 @@ impl Model {
     pub fn sphere_gap(&self, sphere: &Sphere, opts: &QueryOptions) -> Result<ModelSphereGap, QueryError> {
         let mut stats = QueryStats::default();
         match &self.faces {
-            Faces::Surfaces { merged, face_of, boxes } => {
+            Faces::Surfaces { merged, face_of } => {
                 let r = distance_surface_sphere::distance_surface_sphere(merged, sphere, opts, &mut stats)?;
                 let (a, _) = r.closest.expect("the sphere kernel reports the closest pair");
-                let face = Self::face_at(merged, face_of, boxes, [a.param[0], a.param[1]], &a.point, opts.tolerance);
+                let face = Self::face_at(merged, face_of, [a.param[0], a.param[1]], &a.point, opts.tolerance);
                 let signed_distance = r.signed_distance.expect("the sphere kernel reports the signed distance");
                 Ok(ModelSphereGap { distance: r.distance, signed_distance, face, point: a.point })
             }
@@ -378,7 +348,7 @@ impl Model {
     fn model_hit(&self, h: &RayHit, face: usize, tol: f64) -> ModelRayHit {
         let param = place_param(&h.at);
         let face = match &self.faces {
-            Faces::Surfaces { merged, face_of, boxes } => Self::face_at(merged, face_of, boxes, param, &h.at.point, tol),
+            Faces::Surfaces { merged, face_of } => Self::face_at(merged, face_of, param, &h.at.point, tol),
             _ => face,
         };
         ModelRayHit { distance: h.distance, face, param, point: h.at.point, normal: h.normal, tangent: h.at.tangent == Some(true) }
@@ -394,7 +364,7 @@ impl Model {
         let Some(p) = place else { return ModelContact { hit, clearance, ..ModelContact::default() } };
         let param = place_param(&p.at);
         let face = match &self.faces {
-            Faces::Surfaces { merged, face_of, boxes } => Self::face_at(merged, face_of, boxes, param, &p.at.point, tol),
+            Faces::Surfaces { merged, face_of } => Self::face_at(merged, face_of, param, &p.at.point, tol),
             _ => face,
         };
         ModelContact { hit, time: p.time, face, param, point: p.at.point, center: p.center, normal: normal_of(p), clearance }

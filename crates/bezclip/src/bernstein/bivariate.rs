@@ -54,18 +54,12 @@ impl Bernstein2 {
     }
 
     /// p(u, v) = Σ_i B_i(u) Σ_j B_j(v) c_ij, both bases from de Casteljau's
-    /// triangle (degrees to 15; beyond, Horner along each row, then in u).
+    /// triangle ([`super::basis_into`]).
     pub fn eval(&self, u: f64, v: f64) -> f64 {
-        let nv = self.degree_v + 1;
-        if self.degree_u < 16 && self.degree_v < 16 {
-            // Σ_i B_i(u) Σ_j B_j(v) c_ij with both bases from the triangle.
-            let (mut bu, mut bv) = ([0.0; 16], [0.0; 16]);
-            super::basis_into(self.degree_u, u, &mut bu);
-            super::basis_into(self.degree_v, v, &mut bv);
-            return self.coeffs.chunks_exact(nv).zip(&bu).map(|(row, b)| b * row.iter().zip(&bv).map(|(c, w)| c * w).sum::<f64>()).sum();
-        }
-        let col: super::Coeffs = self.coeffs.chunks(nv).map(|row| super::eval_coeffs(row, v)).collect();
-        super::eval_coeffs(&col, u)
+        let (mut bu, mut bv): (Coeffs, Coeffs) = (smallvec::smallvec![0.0; self.degree_u + 1], smallvec::smallvec![0.0; self.degree_v + 1]);
+        super::basis_into(self.degree_u, u, &mut bu);
+        super::basis_into(self.degree_v, v, &mut bv);
+        self.coeffs.chunks_exact(self.degree_v + 1).zip(&bu).map(|(row, b)| b * row.iter().zip(&bv).map(|(c, w)| c * w).sum::<f64>()).sum()
     }
 
     /// The univariate polynomial in u along the row of fixed v (an iso-curve).
@@ -553,7 +547,7 @@ fn restrict_rows(c: &mut [f64], len: usize, a: f64, b: f64) {
 }
 
 /// The tensor-product basis at one point with first and second
-/// derivatives in each direction ([`super::basis_with_derivatives`]):
+/// derivatives in each direction ([`super::basis_with_derivatives_into`]):
 /// like [`TensorBasis`], shared by the nets evaluated at the same point;
 /// a net then costs 6 (m + 1)(n + 1) multiply-adds.
 #[derive(Clone, Debug)]

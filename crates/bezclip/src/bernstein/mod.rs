@@ -231,11 +231,6 @@ impl Bernstein {
         Bernstein { coeffs: self.coeffs.iter().map(|c| c * s).collect() }
     }
 
-    /// a·p + b in one pass.
-    pub fn affine(&self, a: f64, b: f64) -> Bernstein {
-        Bernstein { coeffs: self.coeffs.iter().map(|c| a * c + b).collect() }
-    }
-
     /// p + s (a constant shift: every coefficient moves by s).
     pub fn shift(&self, s: f64) -> Bernstein {
         Bernstein { coeffs: self.coeffs.iter().map(|c| c + s).collect() }
@@ -353,77 +348,57 @@ pub fn basis_into(n: usize, t: f64, b: &mut [f64]) {
 /// B_i^r = (1 - t) B_i^{r-1} + t B_{i-1}^{r-1} (any real t; every term
 /// in \[0, 1\] for t in \[0, 1\]).
 pub fn basis_with_derivative(n: usize, t: f64) -> (Coeffs, Coeffs) {
-    let s = 1.0 - t;
     let mut b: Coeffs = smallvec::smallvec![0.0; n + 1];
-    b[0] = 1.0;
-    // Level n - 1 (the derivative's basis), highest index first in place.
-    for r in 1..n {
-        for i in (1..=r).rev() {
-            b[i] = s * b[i] + t * b[i - 1];
-        }
-        b[0] *= s;
-    }
     let mut d: Coeffs = smallvec::smallvec![0.0; n + 1];
-    if n > 0 {
-        let nf = n as f64;
-        for i in 0..=n {
-            let lo = if i > 0 { b[i - 1] } else { 0.0 };
-            let hi = if i < n { b[i] } else { 0.0 };
-            d[i] = nf * (lo - hi);
-        }
-        for i in (1..=n).rev() {
-            b[i] = s * b[i] + t * b[i - 1];
-        }
-        b[0] *= s;
+    if n == 0 {
+        b[0] = 1.0;
+    } else {
+        basis_into(n - 1, t, &mut b);
+        derivative_then_raise(n, t, &mut b, &mut d);
     }
     (b, d)
 }
 
-/// The Bernstein basis of degree n at t with its first and second
-/// derivatives: B_i^n' = n (B_{i-1}^{n-1} - B_i^{n-1}) and
+/// The basis of degree n at t with its first and second derivatives, into
+/// `b`, `d`, `dd` (each at least n + 1 long; overwritten):
+/// B_i^n' = n (B_{i-1}^{n-1} - B_i^{n-1}) and
 /// B_i^n'' = n (n - 1) (B_{i-2}^{n-2} - 2 B_{i-1}^{n-2} + B_i^{n-2}), from the
 /// levels n - 2 and n - 1 of de Casteljau's triangle (see
 /// [`basis_with_derivative`]).
-pub fn basis_with_derivatives(n: usize, t: f64) -> (Coeffs, Coeffs, Coeffs) {
-    let mut b: Coeffs = smallvec::smallvec![0.0; n + 1];
-    let mut d: Coeffs = smallvec::smallvec![0.0; n + 1];
-    let mut dd: Coeffs = smallvec::smallvec![0.0; n + 1];
-    basis_with_derivatives_into(n, t, &mut b, &mut d, &mut dd);
-    (b, d, dd)
-}
-
-/// [`basis_with_derivatives`] into `b`, `d`, `dd` (each at least n + 1
-/// long; overwritten).
 ///
 /// # Panics
 /// If a slice is shorter than n + 1.
 pub fn basis_with_derivatives_into(n: usize, t: f64, b: &mut [f64], d: &mut [f64], dd: &mut [f64]) {
+    dd[..=n].iter_mut().for_each(|x| *x = 0.0);
     if n == 0 {
-        (b[0], d[0], dd[0]) = (1.0, 0.0, 0.0);
+        (b[0], d[0]) = (1.0, 0.0);
         return;
     }
-    let s = 1.0 - t;
-    // Level n - 1 into b[..n]; level n - 2 (for n >= 2) in d[..n - 1]
-    // on the way (d is free until the derivatives are written).
-    basis_into(n - 1, t, b);
-    b[n] = 0.0;
     if n >= 2 {
+        // Level n - 2 in d (free until the derivatives are written).
         basis_into(n - 2, t, d);
         let c = (n * (n - 1)) as f64;
-        let at = |d: &[f64], k: usize| if k <= n - 2 { d[k] } else { 0.0 };
-        for i in 0..=n {
-            let (l2, l1) = (if i >= 2 { at(d, i - 2) } else { 0.0 }, if i >= 1 { at(d, i - 1) } else { 0.0 });
-            dd[i] = c * (l2 - 2.0 * l1 + at(d, i));
+        for k in 0..=n - 2 {
+            dd[k] += c * d[k];
+            dd[k + 1] -= 2.0 * c * d[k];
+            dd[k + 2] += c * d[k];
         }
-    } else {
-        dd[..=n].iter_mut().for_each(|x| *x = 0.0);
     }
+    basis_into(n - 1, t, b);
+    derivative_then_raise(n, t, b, d);
+}
+
+/// With the level n - 1 of the basis in `b[..n]` (n >= 1): its derivative
+/// B_i^n' = n (B_{i-1}^{n-1} - B_i^{n-1}) into `d[..=n]`, then `b` raised to
+/// level n in place.
+fn derivative_then_raise(n: usize, t: f64, b: &mut [f64], d: &mut [f64]) {
     let nf = n as f64;
+    b[n] = 0.0;
     d[0] = -nf * b[0];
     for i in 1..=n {
         d[i] = nf * (b[i - 1] - b[i]);
     }
-    // Raise b to level n in place.
+    let s = 1.0 - t;
     b[n] = t * b[n - 1];
     for i in (1..n).rev() {
         b[i] = s * b[i] + t * b[i - 1];
@@ -705,7 +680,8 @@ mod tests {
     fn second_derivatives_of_the_basis_match_differences() {
         for n in 0..8usize {
             for t in [-0.2, 0.0, 0.3, 0.5, 0.9, 1.0] {
-                let (b, d, dd) = basis_with_derivatives(n, t);
+                let (mut b, mut d, mut dd) = ([0.0; 8], [0.0; 8], [0.0; 8]);
+                basis_with_derivatives_into(n, t, &mut b, &mut d, &mut dd);
                 let (b1, d1) = basis_with_derivative(n, t);
                 let h = 1e-5;
                 let (_, dp) = basis_with_derivative(n, t + h);

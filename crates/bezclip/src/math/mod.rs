@@ -38,6 +38,11 @@ pub fn scale(a: &Vec3, s: f64) -> Vec3 {
     [a[0] * s, a[1] * s, a[2] * s]
 }
 
+/// (a + b) / 2 (the middle of a box from its corners).
+pub fn midpoint(a: &Vec3, b: &Vec3) -> Vec3 {
+    scale(&add_scaled(a, b, 1.0), 0.5)
+}
+
 /// a / |a| (a must be non-zero).
 pub fn normalize(a: &Vec3) -> Vec3 {
     scale(a, 1.0 / norm(a))

@@ -88,8 +88,7 @@ impl DistanceNets {
         let a = self.a.restrict(u0, u1, v0, v1);
         let b: [Bernstein2; 3] = std::array::from_fn(|c| self.b[c].restrict(u0, u1, v0, v1));
         // A polynomial patch's W² is a constant: restricting it changes nothing.
-        let w2 =
-            if self.w2.coeffs().iter().all(|&c| c == self.w2.coeffs()[0]) { self.w2.clone() } else { self.w2.restrict(u0, u1, v0, v1) };
+        let w2 = if self.constant_weight() { self.w2.clone() } else { self.w2.restrict(u0, u1, v0, v1) };
         let (am, wm) = (a.max_abs(), w2.max_abs());
         let bm: [f64; 3] = std::array::from_fn(|c| b[c].max_abs());
         let d = math::sub(origin, &self.origin);
@@ -131,11 +130,15 @@ impl DistanceNets {
             + 4.0 * eps * (self.a_max + (0..3).map(|c| 2.0 * d[c].abs() * self.b_max[c]).sum::<f64>() + (d2 + r2) * self.w2_max)
     }
 
-    /// N_e for the ball about `center` of radius r, coefficient k.
-    #[inline]
-    fn numerator_coeff(&self, k: usize, d: &Vec3, c_w: f64) -> f64 {
-        self.a.coeffs()[k] + c_w * self.w2.coeffs()[k]
-            - 2.0 * (d[0] * self.b[0].coeffs()[k] + d[1] * self.b[1].coeffs()[k] + d[2] * self.b[2].coeffs()[k])
+    /// The coefficients of N_e for the ball about `center` of radius r, in
+    /// order.
+    fn numerator<'a>(&'a self, center: &Vec3, r: f64) -> impl Iterator<Item = f64> + 'a {
+        let d = math::sub(center, &self.origin);
+        let c_w = math::dot(&d, &d) - r * r;
+        let (e0, e1, e2) = (2.0 * d[0], 2.0 * d[1], 2.0 * d[2]);
+        let [b0, b1, b2] = &self.b;
+        let b = b0.coeffs().iter().zip(b1.coeffs()).zip(b2.coeffs());
+        self.a.coeffs().iter().zip(self.w2.coeffs()).zip(b).map(move |((a, w), ((x, y), z))| a + c_w * w - e0 * x - e1 * y - e2 * z)
     }
 
     /// False proves |S - ball.center| > ball.radius on the whole sub-patch
@@ -143,30 +146,26 @@ impl DistanceNets {
     /// that is not).
     pub fn may_meet(&self, ball: &Sphere) -> bool {
         let err = self.numerator_error(&ball.center, ball.radius);
-        let d = math::sub(&ball.center, &self.origin);
-        let c_w = math::dot(&d, &d) - ball.radius * ball.radius;
-        let (e0, e1, e2) = (2.0 * d[0], 2.0 * d[1], 2.0 * d[2]);
-        let (b0, b1, b2) = (self.b[0].coeffs(), self.b[1].coeffs(), self.b[2].coeffs());
-        let n = self.a.coeffs().len();
-        let (a, w2, b0, b1, b2) = (&self.a.coeffs()[..n], &self.w2.coeffs()[..n], &b0[..n], &b1[..n], &b2[..n]);
-        (0..n).any(|k| a[k] + c_w * w2[k] - e0 * b0[k] - e1 * b1[k] - e2 * b2[k] <= err)
+        self.numerator(&ball.center, ball.radius).any(|x| x <= err)
     }
 
     /// |X - qW|² (N_e for r = 0, degrees (2m, 2n)) and the error bound of
     /// its coefficients.
     pub fn squared_offset(&self, q: &Vec3) -> (Bernstein2, f64) {
-        let d = math::sub(q, &self.origin);
-        let c_w = math::dot(&d, &d);
-        let c = (0..self.a.coeffs().len()).map(|k| self.numerator_coeff(k, &d, c_w)).collect();
+        let c = self.numerator(q, 0.0).collect();
         (Bernstein2::new(self.a.degree_u(), self.a.degree_v(), c), self.numerator_error(q, 0.0))
+    }
+
+    /// True when W² is one constant (a polynomial patch, and its sub-patches).
+    fn constant_weight(&self) -> bool {
+        self.w2.coeffs().iter().all(|&c| c == self.w2.coeffs()[0])
     }
 
     /// W² (a (0, 0) constant when every coefficient is one value: a
     /// polynomial patch).
     pub fn weight_squared(&self) -> Bernstein2 {
-        let w = self.w2.coeffs();
-        if w.iter().all(|&c| c == w[0]) {
-            Bernstein2::constant(w[0], 0, 0)
+        if self.constant_weight() {
+            Bernstein2::constant(self.w2.coeffs()[0], 0, 0)
         } else {
             self.w2.clone()
         }
@@ -239,7 +238,7 @@ mod tests {
         for weights in [None, Some(&w[..])] {
             let patch = RationalBezierSurface::new(&pts, weights);
             let (lo, hi) = patch.control_box();
-            let nets = DistanceNets::new(&patch, &math::scale(&math::add_scaled(&lo, &hi, 1.0), 0.5));
+            let nets = DistanceNets::new(&patch, &math::midpoint(&lo, &hi));
             let q = [3.5, -1.6, 0.4];
             let (d2, err) = nets.squared_offset(&q);
             let w2 = nets.weight_squared();

@@ -279,7 +279,7 @@ impl Surface {
         cells[k].get_or_init(|| {
             let b = &self.patches[k].bezier;
             let (lo, hi) = b.control_box();
-            distance_nets::DistanceNets::new(b, &crate::math::scale(&crate::math::add_scaled(&lo, &hi, 1.0), 0.5))
+            distance_nets::DistanceNets::new(b, &crate::math::midpoint(&lo, &hi))
         })
     }
 
@@ -290,6 +290,39 @@ impl Surface {
         for k in 0..self.patches.len() {
             self.distance_nets(k);
         }
+    }
+
+    /// The patch a place on the surface lies on: of the patches whose
+    /// control box is within `margin` of `point` (found through the
+    /// hierarchy) and whose parameter box holds `param`, the one whose
+    /// point at those parameters is nearest `point`; all patches are
+    /// scanned when none such is near. `None` when no patch holds `param`.
+    pub fn patch_at(&self, param: [f64; 2], point: &Vec3, margin: f64) -> Option<usize> {
+        let [u, v] = param;
+        let holds = |p: &SurfacePatch| (p.u_range[0]..=p.u_range[1]).contains(&u) && (p.v_range[0]..=p.v_range[1]).contains(&v);
+        let local = |x: f64, [a, b]: [f64; 2]| if b > a { ((x - a) / (b - a)).clamp(0.0, 1.0) } else { 0.0 };
+        let gap = |p: &SurfacePatch| crate::math::dist(&p.bezier.eval(local(u, p.u_range), local(v, p.v_range)), point);
+        let mut best: Option<(f64, usize)> = None;
+        let keep = |k: usize, best: &mut Option<(f64, usize)>| {
+            let p = &self.patches[k];
+            if holds(p) {
+                let d = gap(p);
+                if best.is_none_or(|(e, _)| d < e) {
+                    *best = Some((d, k));
+                }
+            }
+        };
+        self.bvh().search(
+            |b| b.distance_to_point(point) <= margin,
+            |k| {
+                keep(k, &mut best);
+                false
+            },
+        );
+        if best.is_none() {
+            (0..self.patches.len()).for_each(|k| keep(k, &mut best));
+        }
+        best.map(|(_, k)| k)
     }
 
     /// All control points of all patches.

@@ -115,7 +115,7 @@ impl<'a> PiecePolys<'a> {
     fn new(pa: &'a CurvePiece, pb: &'a CurvePiece, dim: usize) -> Self {
         let (a, b) = (&pa.bezier, &pb.bezier);
         let (lo, hi) = a.control_box();
-        let origin = math::scale(&math::add_scaled(&lo, &hi, 1.0), 0.5);
+        let origin = math::midpoint(&lo, &hi);
         let ya = a.offset_numerators(&origin);
         let yb = b.offset_numerators(&origin);
         let v: Vec<Bernstein2> = (0..dim).map(|c| tensor(&ya[c], b.weight()).sub(&tensor(a.weight(), &yb[c]))).collect();

@@ -64,10 +64,9 @@
 //!
 //! Exact to the tolerance: parameters to tol / |S_u|max, tol / |S_v|max.
 
-use crate::bernstein::bivariate::{dot, ratio_bounds, Bernstein2, TensorJet};
+use crate::bernstein::bivariate::{ratio_bounds, Bernstein2, TensorJet};
 use crate::clip::bivariate::{ParamBox, Vanishing, Verdict};
 use crate::math::{self, Vec3};
-use crate::query::curve_roots::FORMATION_ULPS;
 use crate::query::distance::distance_curve_point::{closest_on_curve, result_from_gap};
 use crate::query::extrema::extrema_surface_point::{patch_edge, place_on_patch, PatchSystem, POINT_CELL_TOLS};
 use crate::query::surface_roots::MAX_PARAM_TOL;
@@ -94,8 +93,8 @@ pub struct SurfaceClosest {
 struct Bounds {
     d2: Bernstein2,
     w2: Bernstein2,
-    /// A bound of the formation roundoff of d2's coefficients:
-    /// K·ε·Σ_c (max|X_c| + |Q_c|·max W)², K = FORMATION_ULPS·(deg_u + deg_v + 2).
+    /// A bound of the error of d2's coefficients, from the patch's
+    /// [`DistanceNets`] (`DistanceNets::squared_offset`).
     /// It is what decides near Q: there r² (r ≈ tol) is far below it.
     roundoff: f64,
     /// Y_c = X_c - Q_c·W and W: their jets give those of d2 and w2 at a
@@ -108,23 +107,9 @@ struct Bounds {
 }
 
 impl Bounds {
-    fn new(patch: &RationalBezierSurface, q: &Vec3) -> Self {
-        let w = patch.weight();
-        let x = patch.numerators();
-        let offsets = [x[0].add_scaled(w, -q[0]), x[1].add_scaled(w, -q[1]), x[2].add_scaled(w, -q[2])];
-        let d2 = dot(&offsets, &offsets);
-        // max Σ_c Yb_c² <= Σ_c (max Yb_c)² (product coefficients are convex
-        // combinations of products of coefficients), Yb_c = |X_c| + |Q_c|·W.
-        let (_, wmax) = w.bounds();
-        let yb2: f64 = (0..3).map(|c| (x[c].max_abs() + q[c].abs() * wmax).powi(2)).sum();
-        let k = FORMATION_ULPS * f64::EPSILON * (d2.degree_u() + d2.degree_v() + 2) as f64;
-        let w2 = dot(std::slice::from_ref(w), std::slice::from_ref(w));
-        Self { d2_cell: d2.clone(), w2_cell: w2.clone(), d2, w2, roundoff: k * yb2, offsets, weight: w.clone() }
-    }
-
-    /// As [`Bounds::new`], with |Y|² and W² from the patch's precomputed
+    /// The bounds of `patch` for Q, with |Y|² and W² from the patch's
     /// [`DistanceNets`] (one combination of nets instead of four products)
-    /// and the roundoff bound of that combination.
+    /// and the error bound of that combination.
     fn from_nets(patch: &RationalBezierSurface, nets: &DistanceNets, q: &Vec3) -> Self {
         let w = patch.weight();
         let x = patch.numerators();
@@ -360,7 +345,8 @@ pub fn closest_points_surface_point(
             let patch = &surface.patches[k];
             let bez = &patch.bezier;
             best = best.min(seed_distance(bez, q));
-            let mut bounds = Bounds::from_nets(bez, surface.distance_nets(k), q);
+            let nets = surface.distance_nets(k);
+            let mut bounds = Bounds::from_nets(bez, nets, q);
             let screened = screen(&bounds, patch, q, tol, &mut best, &mut found);
             let survivors = &screened.survivors;
             if screened.kept.is_empty() {
@@ -374,9 +360,9 @@ pub fn closest_points_surface_point(
                 for c in &survivors[1..] {
                     bx = ParamBox { u: [bx.u[0].min(c.u[0]), bx.u[1].max(c.u[1])], v: [bx.v[0].min(c.v[0]), bx.v[1].max(c.v[1])] };
                 }
-                vanishing = solve_interior(patch, bx, &mut bounds, q, tol, &mut best, &mut found, stats)?;
+                vanishing = solve_interior(patch, nets, bx, &mut bounds, q, tol, &mut best, &mut found, stats)?;
                 if vanishing != Vanishing::Neither && bx != ParamBox::UNIT {
-                    vanishing = solve_interior(patch, ParamBox::UNIT, &mut bounds, q, tol, &mut best, &mut found, stats)?;
+                    vanishing = solve_interior(patch, nets, ParamBox::UNIT, &mut bounds, q, tol, &mut best, &mut found, stats)?;
                 }
             }
             // An edge can hold a point within best + tol only where a surviving
@@ -562,11 +548,13 @@ struct Screened {
 /// the patch (the whole patch for [`ParamBox::UNIT`]), by the bivariate
 /// solver on the sub-patch with the branch and bound's judge (see the
 /// module doc); they go to `found`. `bounds` are the patch's (used as they
-/// are for the whole patch, rebuilt on the sub-patch otherwise). Returns
+/// are for the whole patch; on a sub-patch rebuilt from the patch's `nets`
+/// restricted to it). Returns
 /// which of f and g vanish on the box.
 #[allow(clippy::too_many_arguments)]
 fn solve_interior(
     patch: &SurfacePatch,
+    nets: &DistanceNets,
     bx: ParamBox,
     bounds: &mut Bounds,
     q: &Vec3,
@@ -582,7 +570,9 @@ fn solve_interior(
         (&patch.bezier, bounds)
     } else {
         sub = patch.bezier.restrict(bx.u[0], bx.u[1], bx.v[0], bx.v[1]);
-        sub_bounds = Bounds::new(&sub, q);
+        let (lo, hi) = sub.control_box();
+        let sub_nets = nets.restrict(bx.u[0], bx.u[1], bx.v[0], bx.v[1], &math::midpoint(&lo, &hi));
+        sub_bounds = Bounds::from_nets(&sub, &sub_nets, q);
         (&sub, &mut sub_bounds)
     };
     let sys = PatchSystem::new(bez, q, tol);

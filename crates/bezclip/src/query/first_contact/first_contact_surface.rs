@@ -119,36 +119,11 @@ fn polish_foot(patch: &SurfacePatch, x: &Vec3, place: Place) -> (f64, Place) {
 /// parts near the contact are cheap to ask one by one).
 const WHOLE_SURFACE_PARTS: usize = 1;
 
-/// The patch a place lies on: of those whose parameter box holds its
-/// parameters, the one that puts them nearest its point (the patches of a
-/// list of surfaces share parameter boxes).
-/// The candidates are the patches whose control box holds the point (to
-/// a roundoff margin), found through the surface's hierarchy; all patches
-/// when none does.
+/// The patch a place lies on ([`Surface::patch_at`], to a roundoff margin:
+/// the place is a point of the patch, inside its control box).
 fn patch_of<'a>(surface: &'a Surface, place: &Place) -> Option<&'a SurfacePatch> {
-    let (u, v) = (place.param[0], place.param[1]);
-    let local = |x: f64, [a, b]: [f64; 2]| if b > a { (x - a) / (b - a) } else { 0.0 };
-    let holds = |p: &SurfacePatch| (p.u_range[0]..=p.u_range[1]).contains(&u) && (p.v_range[0]..=p.v_range[1]).contains(&v);
-    let gap = |p: &SurfacePatch| math::dist(&p.bezier.eval(local(u, p.u_range), local(v, p.v_range)), &place.point);
     let margin = 1e-12 * (1.0 + math::norm(&place.point));
-    let mut best: Option<(f64, usize)> = None;
-    surface.bvh().search(
-        |b| b.distance_to_point(&place.point) <= margin,
-        |k| {
-            let p = &surface.patches[k];
-            if holds(p) {
-                let d = gap(p);
-                if best.is_none_or(|(e, _)| d < e) {
-                    best = Some((d, k));
-                }
-            }
-            false
-        },
-    );
-    if let Some((_, k)) = best {
-        return Some(&surface.patches[k]);
-    }
-    surface.patches.iter().filter(|p| holds(p)).map(|p| (gap(p), p)).min_by(|a, b| a.0.total_cmp(&b.0)).map(|(_, p)| p)
+    surface.patch_at([place.param[0], place.param[1]], &place.point, margin).map(|k| &surface.patches[k])
 }
 
 /// The surface as a sweep target.
@@ -174,7 +149,7 @@ impl SweepTarget for SurfaceTarget<'_> {
         if math::box_distance(&part.lo, &part.hi, &grown.center) > grown.radius {
             return false;
         }
-        let mid = math::scale(&math::add_scaled(&part.lo, &part.hi, 1.0), 0.5);
+        let mid = math::midpoint(&part.lo, &part.hi);
         part.test
             .get_or_init(|| match &part.parent {
                 Some((p, [u0, u1, v0, v1])) if p.get().is_some() => p.get().expect("formed").restrict(*u0, *u1, *v0, *v1, &mid),

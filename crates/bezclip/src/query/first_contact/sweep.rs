@@ -146,7 +146,7 @@ pub(crate) trait SweepTarget {
 fn piece_ball(piece: &RationalBezierCurve, a: f64, b: f64) -> (RationalBezierCurve, Vec3, f64) {
     let sub = piece.restrict(a, b);
     let (lo, hi) = sub.control_box();
-    let mid = math::scale(&math::add_scaled(&lo, &hi, 1.0), 0.5);
+    let mid = math::midpoint(&lo, &hi);
     let rho = hull_radius_about(&sub, &mid);
     (sub, mid, rho)
 }

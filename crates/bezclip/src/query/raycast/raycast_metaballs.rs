@@ -13,8 +13,7 @@
 //! with f the cubic profile of FORMAT.md, f = B₀³ + (5/27)·B₁³ =
 //! (1 - s)²·(1 - 4s/9): one degree-6 term per ball and ray, a combination
 //! of two fixed polynomials (`ball_term`; the same polynomial as the
-//! composition of f with s_i by two toolkit products, [`profile_along`],
-//! or the toolkit's `compose`). The ends of all supports, clipped to t >= 0, cut the ray
+//! toolkit's `compose` of f with s_i). The ends of all supports, clipped to t >= 0, cut the ray
 //! into spans on which the set of active balls is fixed; on a span the
 //! field minus the threshold, F - T = Σ_active q_i f(s_i) - T, is the sum
 //! of the active terms restricted to it (toolkit restriction): one
@@ -143,8 +142,9 @@ pub fn raycast_metaballs_hits(
 /// ```
 ///
 /// a combination of the two fixed degree-6 polynomials ω² and ω³
-/// ([`support_powers`]): the same polynomial as [`profile_along`] of the
-/// quadratic s, for 14 multiply-adds a ball.
+/// ([`support_powers`]): the same polynomial as the toolkit's `compose` of
+/// f with the quadratic s (Bernstein coefficients 1, 2γ - 1, 1), for 14
+/// multiply-adds a ball.
 fn ball_term(ball: &Ball, p: f64) -> Bernstein {
     let [w2, w3] = support_powers();
     let g = 1.0 - (p / ball.radius).powi(2);
@@ -161,14 +161,6 @@ fn support_powers() -> &'static [Bernstein; 2] {
         let w2 = omega.square();
         [w2.elevate_to(6), w2.mul(&omega)]
     })
-}
-
-/// q f(s(τ)) for FORMAT.md's profile f(s) = (1 - s)²·(1 - 4s/9), a
-/// strength q and a quadratic s: two toolkit products (degree 6).
-pub fn profile_along(s: &Bernstein, q: f64) -> Bernstein {
-    let one_minus = s.affine(-1.0, 1.0);
-    let tail = s.affine(-4.0 * q / 9.0, q);
-    one_minus.square().mul(&tail)
 }
 
 /// The hit at distance t; the normal is -∇F/|∇F| (outward from the solid).
@@ -196,7 +188,8 @@ mod tests {
         let &(t0, t1, _, p) = &supports(&ray, &mb)[0];
         let term = ball_term(&ball, p);
         let gamma = (p / ball.radius).powi(2);
-        let composed = profile_along(&Bernstein::new(&[1.0, 2.0 * gamma - 1.0, 1.0]), ball.strength);
+        let composed = compose(&field_profile(), &Bernstein::new(&[1.0, 2.0 * gamma - 1.0, 1.0])).scale(ball.strength);
+        assert_eq!(composed.degree(), 6);
         for (x, y) in term.coeffs().iter().zip(composed.coeffs()) {
             assert!((x - y).abs() < 1e-15, "{x} {y}");
         }
@@ -206,17 +199,6 @@ mod tests {
             let s = math::dist(&x, &ball.center).powi(2) / (ball.radius * ball.radius);
             let direct = ball.strength * (1.0 - s).powi(2) * (1.0 - 4.0 * s / 9.0);
             assert!((term.eval(tau) - direct).abs() < 1e-13, "{tau}: {} vs {direct}", term.eval(tau));
-        }
-    }
-
-    #[test]
-    fn the_factored_profile_is_the_composition() {
-        let s = Bernstein::new(&[0.9, -0.3, 0.6]);
-        let a = profile_along(&s, 1.0);
-        let b = compose(&field_profile(), &s);
-        assert_eq!(a.degree(), b.degree());
-        for (x, y) in a.coeffs().iter().zip(b.coeffs()) {
-            assert!((x - y).abs() < 1e-15, "{x} {y}");
         }
     }
 }
