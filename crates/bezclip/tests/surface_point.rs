@@ -346,6 +346,28 @@ fn octant_distance_is_the_radial_gap() {
     }
 }
 
+/// Minimizers placed exactly on the lines of the screening quadtree
+/// (parameters k/16, k/32), where a cell's minimum of D sits on its face
+/// and the neighbour holds the stationary point: the radial gap, and the
+/// closest place at the radial projection (within ten tolerances).
+#[test]
+fn octant_minima_on_the_screening_grid_lines() {
+    let oct = octant();
+    let s = oct.kernel();
+    let tol = 1e-9 * oct.size();
+    for (i, j) in [(1, 1), (8, 4), (8, 8), (4, 12), (12, 3), (5, 16), (16, 7), (3, 9)] {
+        for scale in [0.25, 0.6, 1.4, 2.5] {
+            let (u, v) = (i as f64 / 32.0, j as f64 / 16.0);
+            let foot = oct.eval(u, v);
+            let q = [foot[0] * scale, foot[1] * scale, foot[2] * scale];
+            let (d, _, point, _) = kernel_distance(&s, &q, tol);
+            let want = (scale - 1.0f64).abs();
+            assert!((d - want).abs() <= tol, "({u}, {v}) x {scale}: {d} vs {want}");
+            assert!(dist(&point, &foot) <= 10.0 * tol, "({u}, {v}) x {scale}: {point:?} vs {foot:?}");
+        }
+    }
+}
+
 #[test]
 fn octant_center_is_detected_and_exact() {
     let s = octant().kernel();

@@ -249,6 +249,54 @@ impl Bernstein2 {
         }
         (lo, hi)
     }
+
+    /// The sign that ∂/∂u (k = 0) or ∂/∂v (k = 1) of c = a·p + b·q keeps
+    /// on the whole square, when every coefficient of that derivative net,
+    /// m·(c_{i+1,j} - c_ij) or n·(c_{i,j+1} - c_ij), exceeds `margin` in
+    /// absolute value with one sign: `Some(true)` for positive, `Some(false)`
+    /// for negative, `None` otherwise (at the first coefficient that breaks
+    /// it). A constant q (degrees (0, 0)) adds nothing; a direction of
+    /// degree 0 gives `None`.
+    ///
+    /// # Panics
+    /// If q is neither a constant nor of p's degrees, or k > 1.
+    pub fn combined_partial_sign(a: f64, p: &Bernstein2, b: f64, q: &Bernstein2, k: usize, margin: f64) -> Option<bool> {
+        let q_constant = q.degree_u == 0 && q.degree_v == 0;
+        assert!(q_constant || (p.degree_u == q.degree_u && p.degree_v == q.degree_v), "combined partials need equal degrees");
+        assert!(k < 2, "a partial derivative in u (0) or v (1)");
+        let (m, n) = (p.degree_u, p.degree_v);
+        let nv = n + 1;
+        let (degree, step) = if k == 0 { (m, nv) } else { (n, 1) };
+        if degree == 0 {
+            return None;
+        }
+        let c = |x: usize| if q_constant { a * p.coeffs[x] } else { a * p.coeffs[x] + b * q.coeffs[x] };
+        let threshold = margin / degree as f64;
+        let mut sign = None;
+        for i in 0..=m {
+            for j in 0..=n {
+                if (k == 0 && i == m) || (k == 1 && j == n) {
+                    continue;
+                }
+                let x = i * nv + j;
+                let d = c(x + step) - c(x);
+                let positive = match sign {
+                    None => {
+                        if d.abs() <= threshold {
+                            return None;
+                        }
+                        sign = Some(d > 0.0);
+                        d > 0.0
+                    }
+                    Some(s) => s,
+                };
+                if !(if positive { d > threshold } else { d < -threshold }) {
+                    return None;
+                }
+            }
+        }
+        sign
+    }
 }
 
 /// The tensor product p(u)·q(v) of two univariate polynomials.
@@ -423,9 +471,17 @@ impl Bernstein2 {
     /// net ends as the right half, and level k's first row is row k of the
     /// left half.
     pub fn split_u(&self, t: f64) -> (Bernstein2, Bernstein2) {
+        let (mut left, mut right) = (self.clone(), self.clone());
+        self.split_u_into(t, &mut left, &mut right);
+        (left, right)
+    }
+
+    /// [`Bernstein2::split_u`] into existing storage (reused, no
+    /// allocation once it is large enough).
+    pub fn split_u_into(&self, t: f64, left: &mut Bernstein2, right: &mut Bernstein2) {
         let (m, nv) = (self.degree_u, self.degree_v + 1);
-        let mut right = self.clone();
-        let mut left = self.clone();
+        right.assign(self);
+        left.assign(self);
         let s = 1.0 - t;
         for level in 1..=m {
             for k in 0..=(m - level) {
@@ -436,15 +492,30 @@ impl Bernstein2 {
             }
             left.coeffs[level * nv..(level + 1) * nv].copy_from_slice(&right.coeffs[..nv]);
         }
-        (left, right)
+    }
+
+    /// Makes self a copy of `other`, in its own storage.
+    pub fn assign(&mut self, other: &Bernstein2) {
+        self.degree_u = other.degree_u;
+        self.degree_v = other.degree_v;
+        self.coeffs.clear();
+        self.coeffs.extend_from_slice(&other.coeffs);
     }
 
     /// The halves \[0, t\] and \[t, 1\] in v (see [`Bernstein2::split_u`]),
     /// row by row.
     pub fn split_v(&self, t: f64) -> (Bernstein2, Bernstein2) {
+        let (mut left, mut right) = (self.clone(), self.clone());
+        self.split_v_into(t, &mut left, &mut right);
+        (left, right)
+    }
+
+    /// [`Bernstein2::split_v`] into existing storage (see
+    /// [`Bernstein2::split_u_into`]).
+    pub fn split_v_into(&self, t: f64, left: &mut Bernstein2, right: &mut Bernstein2) {
         let n = self.degree_v;
-        let mut right = self.clone();
-        let mut left = self.clone();
+        right.assign(self);
+        left.assign(self);
         let s = 1.0 - t;
         for (r, l) in right.coeffs.chunks_exact_mut(n + 1).zip(left.coeffs.chunks_exact_mut(n + 1)) {
             for level in 1..=n {
@@ -458,7 +529,6 @@ impl Bernstein2 {
                 l[level] = live[0];
             }
         }
-        (left, right)
     }
 
     /// p at every point of the grid `us` × `vs`, into `out` (row-major,
@@ -870,5 +940,46 @@ mod tests {
             let e = p.elevate(2, 3);
             assert!((e.eval(u, v) - p.eval(u, v)).abs() < 1e-12);
         }
+    }
+
+    /// The partial-sign test against the partials sampled densely
+    /// (derivative nets formed independently), for combinations with a
+    /// net and with a constant; the `_into` splits equal the plain ones.
+    #[test]
+    fn combined_partial_sign_matches_sampled_partials() {
+        // c = u³ + v - 2uv²-ish nets: p rising in u everywhere, q mixed.
+        let p = Bernstein2::new(2, 2, vec![0.0, 0.1, 0.2, 1.0, 1.2, 1.1, 2.5, 2.4, 2.6]);
+        let q = Bernstein2::new(2, 2, vec![0.0, 1.0, 0.0, 0.5, -1.0, 0.5, 0.0, 1.0, 0.0]);
+        let one = Bernstein2::constant(3.0, 0, 0);
+        for (a, b, other) in [(1.0, 0.0, &q), (1.0, -0.2, &q), (2.0, 5.0, &one), (1.0, 1.0, &q)] {
+            let c = if other.degree_u() == 0 { p.scale(a) } else { Bernstein2::combine(a, &p, b, other) };
+            let (du, dv) = (c.derivative_u(), c.derivative_v());
+            for (k, d) in [(0, &du), (1, &dv)] {
+                let sign = Bernstein2::combined_partial_sign(a, &p, b, other, k, 1e-9);
+                let (lo, hi) = d.bounds();
+                assert_eq!(
+                    sign,
+                    if lo > 1e-9 {
+                        Some(true)
+                    } else if hi < -1e-9 {
+                        Some(false)
+                    } else {
+                        None
+                    },
+                    "{a} {b} {k}"
+                );
+                if let Some(positive) = sign {
+                    for i in 0..=20 {
+                        for j in 0..=20 {
+                            let x = d.eval(i as f64 / 20.0, j as f64 / 20.0);
+                            assert!(if positive { x > 0.0 } else { x < 0.0 });
+                        }
+                    }
+                }
+            }
+        }
+        let (mut l, mut r) = (Bernstein2::constant(0.0, 0, 0), Bernstein2::constant(0.0, 0, 0));
+        p.split_v_into(0.3, &mut l, &mut r);
+        assert_eq!((l, r), p.split_v(0.3));
     }
 }

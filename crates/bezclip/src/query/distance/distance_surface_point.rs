@@ -26,7 +26,10 @@
 //! 2. **Screening** (`screen`): a quadtree of depth `SCREEN_DEPTH` over
 //!    the patch, the nets of |Y|² and W² halved along with the cells. A cell
 //!    is dropped when every coefficient of F_r, r = best + tol, exceeds the
-//!    roundoff (|S - Q| > r on the closed cell). Otherwise, when F_ρ is
+//!    roundoff (|S - Q| > r on the closed cell). It is kept for the edges
+//!    only when one partial derivative of F_ρ keeps one sign on it for
+//!    ρ at both ends of \[ρ_lo, r\] (`Bounds::monotone`: no stationary
+//!    point of D there). Otherwise, when F_ρ is
 //!    proven strictly convex on the cell for every ρ in \[ρ_lo, r\]
 //!    (`Bounds::convex`: the second-difference ranges of the nets at both
 //!    ends), a stationary point of D in the cell with D <= r² is the unique
@@ -34,7 +37,12 @@
 //!    when the tangent-plane lower bound of the convex F_r at its clamped
 //!    Newton minimizer exceeds the margin (`Bounds::lower_bound`), or
 //!    settled by the stationary point that Newton's method finds inside it
-//!    (`Bounds::stationary_point`). Cells left at the last level survive.
+//!    (`Bounds::stationary_point`), or kept for the edges when D's
+//!    minimum on the cell lies on a face that confines every stationary
+//!    point to within half a parameter tolerance of it
+//!    (`Bounds::minimum_on_face`; the neighbour's Newton, which accepts
+//!    points that close outside its cell, or the edge's curve solve meets
+//!    it). Cells left at the last level survive.
 //! 3. **Solver.** Only when cells survive is the gradient system of
 //!    [`PatchSystem`] formed, on the sub-patch of the box they span (the
 //!    whole patch when f or g vanishes on it), and solved by the bivariate
@@ -150,10 +158,43 @@ impl Bounds {
         self.roundoff + 16.0 * f64::EPSILON * (self.d2.max_abs() + r * r * self.w2.max_abs())
     }
 
+    /// A bound of the error of F_ρ = |Y|² - ρ²W² (`rho2` = ρ²) and of its
+    /// gradient times a cell width, computed at a point from the jets of
+    /// Y and W ([`Bounds::jets`]; not from the nets, so without their
+    /// formation roundoff): a few dozen ulps of the magnitudes.
+    fn value_error(&self, rho2: f64) -> f64 {
+        64.0 * f64::EPSILON * (self.d2.max_abs() + rho2 * self.w2.max_abs())
+    }
+
     /// The margin a value of |Y|² - r²W² computed at a point (with its
     /// tangent-plane correction) must exceed to prove it positive.
     fn margin(&self, r: f64) -> f64 {
         4.0 * self.coeff_error(r)
+    }
+
+    /// True when the cell holds no stationary point of D with D <= r²:
+    /// one partial derivative of F_ρ = |Y|² - ρ²W² keeps one sign on the
+    /// closed cell (its derivative net's coefficients, beyond their errors)
+    /// for both ρ = ρ_lo and ρ = r (ρ_lo² a lower bound of D on the cell).
+    ///
+    /// At a stationary point x of D with D(x) = ρ² (so ρ in \[ρ_lo, r\]),
+    /// ∇F_ρ(x) = W²∇D + (D - ρ²)∇W² = 0; but each partial of F_ρ is
+    /// affine in ρ², so one sign at both ends is one sign at every ρ
+    /// between. The minimum of D on such a cell lies on its boundary: on
+    /// the patch's edges (solved as curves) or in a neighbouring cell.
+    fn monotone(&self, d2: &Bernstein2, w2: &Bernstein2, r: f64) -> bool {
+        let degrees = [d2.degree_u() as f64, d2.degree_v() as f64];
+        let sign = |rho: f64, k: usize| {
+            let margin = 4.0 * degrees[k] * self.coeff_error(rho);
+            Bernstein2::combined_partial_sign(1.0, d2, -rho * rho, w2, k, margin)
+        };
+        if w2.degree_u() == 0 && w2.degree_v() == 0 {
+            // F_ρ's partials are |Y|²'s for every ρ.
+            return (0..2).any(|k| sign(0.0, k).is_some());
+        }
+        let (lo, _) = ratio_bounds(d2, w2);
+        let rho_lo = lo.max(0.0).sqrt().min(r);
+        (0..2).any(|k| sign(rho_lo, k).is_some_and(|s| sign(r, k) == Some(s)))
     }
 
     /// True when F_ρ = |Y|² - ρ²W² is strictly convex on the cell (nets
@@ -229,14 +270,27 @@ impl Bounds {
 
     /// A lower bound of F_r = |Y|² - r²W² on a cell where it is convex:
     /// F_r(y) >= F_r(x) + ∇F_r(x)·(y - x) for any x in the cell, the linear
-    /// part least at a corner. x is the cell's minimizer of F_r,
-    /// approximated by Newton's method clamped to the cell (only the
-    /// bound's tightness depends on it).
+    /// part least at a corner. x is the cell's minimizer of F_r
+    /// ([`Bounds::clamped_minimizer`]; only the bound's tightness depends
+    /// on it).
     fn lower_bound(&self, cell: &ParamBox, r: f64) -> f64 {
         let r2 = r * r;
+        let (u, v) = self.clamped_minimizer(cell, Some(r2));
+        let [f, fu, fv, ..] = self.f_rho(r2, u, v);
+        let lin = |g: f64, x: f64, [lo, hi]: [f64; 2]| (g * (lo - x)).min(g * (hi - x));
+        f + lin(fu, u, cell.u) + lin(fv, v, cell.v)
+    }
+
+    /// The minimizer of F_ρ on the cell, approximated by Newton's method
+    /// clamped to the cell from its center (on a face, Newton along it
+    /// alone), with ρ² = `rho2`, or (`None`) ρ² = D at the current point,
+    /// where ∇F_ρ = W²∇D: then it seeks D's minimizer on the cell.
+    fn clamped_minimizer(&self, cell: &ParamBox, rho2: Option<f64>) -> (f64, f64) {
         let (mut u, mut v) = cell.center();
         for _ in 0..CELL_NEWTON_STEPS {
-            let [_, fu, fv, fuu, fuv, fvv] = self.f_rho(r2, u, v);
+            let (d, w) = self.jets(u, v);
+            let r2 = rho2.unwrap_or(d[0] / w[0]);
+            let [_, fu, fv, fuu, fuv, fvv]: [f64; 6] = std::array::from_fn(|k| d[k] - r2 * w[k]);
             let det = fuu * fvv - fuv * fuv;
             if !(det > 0.0 && det.is_finite()) {
                 break;
@@ -252,17 +306,18 @@ impl Bounds {
                 break;
             }
         }
-        let [f, fu, fv, ..] = self.f_rho(r2, u, v);
-        let lin = |g: f64, x: f64, [lo, hi]: [f64; 2]| (g * (lo - x)).min(g * (hi - x));
-        f + lin(fu, u, cell.u) + lin(fv, v, cell.v)
+        (u, v)
     }
 
-    /// The stationary point of D in the closed cell, by Newton's method on
-    /// ∇F_ρ with ρ² = D at the current point (there ∇F_ρ = W²∇D and the
-    /// Hessian is W² times D's), from the cell's center; `None` when it
-    /// leaves the cell or does not settle to `ptol / 16`.
-    fn stationary_point(&self, cell: &ParamBox, ptol: [f64; 2]) -> Option<(f64, f64)> {
-        let (mut u, mut v) = cell.center();
+    /// The stationary point of D near the closed cell (within `ptol` of
+    /// it), by Newton's method on ∇F_ρ with ρ² = D at the current point
+    /// (there ∇F_ρ = W²∇D and the Hessian is W² times D's), from `start`;
+    /// `None` when it leaves the cell (beyond `ptol`) or the patch, or does
+    /// not settle to `ptol / 16`.
+    fn stationary_point(&self, cell: &ParamBox, start: (f64, f64), ptol: [f64; 2]) -> Option<(f64, f64)> {
+        let (mut u, mut v) = start;
+        let (u_lo, u_hi) = ((cell.u[0] - ptol[0]).max(0.0), (cell.u[1] + ptol[0]).min(1.0));
+        let (v_lo, v_hi) = ((cell.v[0] - ptol[1]).max(0.0), (cell.v[1] + ptol[1]).min(1.0));
         for _ in 0..CELL_NEWTON_STEPS {
             let (dh, wh) = self.jets(u, v);
             let rho2 = dh[0] / wh[0];
@@ -273,7 +328,7 @@ impl Bounds {
             }
             let (du, dv) = (-(fvv * fu - fuv * fv) / det, -(fuu * fv - fuv * fu) / det);
             (u, v) = (u + du, v + dv);
-            if !(u >= cell.u[0] && u <= cell.u[1] && v >= cell.v[0] && v <= cell.v[1]) {
+            if !(u >= u_lo && u <= u_hi && v >= v_lo && v <= v_hi) {
                 return None;
             }
             if du.abs() <= ptol[0] / 16.0 && dv.abs() <= ptol[1] / 16.0 {
@@ -281,6 +336,38 @@ impl Bounds {
             }
         }
         None
+    }
+
+    /// On a cell where F_ρ is convex for every ρ in \[ρ_lo, r\]
+    /// ([`Bounds::convex`]), D's minimizer y on the cell when it lies on a
+    /// face with every stationary point of D in the cell with D <= r²
+    /// confined to within `ptol / 2` of that face; `None` when that is not
+    /// shown.
+    ///
+    /// Such a stationary point x is the cell's unique minimizer of D (see
+    /// [`Bounds::convex`]), so D(x) <= D(y) = ρ_y²; with F = F_ρy convex,
+    /// 0 >= F(x) >= F(y) + ∇F(y)·(x - y). Where y sits on a face and ∇F(y)
+    /// points out through it (g = |∂F/∂u| > 0 there), that face's term is
+    /// g times x's distance from the face, and the other term is at least
+    /// -|∂F/∂v|·(cell width) (or 0 when y is on a v face too, its
+    /// derivative pointing out): so x lies within
+    /// (F(y)'s and the gradient's error + that term) / g of the face, where
+    /// the neighbouring cell's Newton (which accepts points within `ptol`
+    /// of its cell) or the patch edge's curve solve meets it.
+    fn minimum_on_face(&self, cell: &ParamBox, r: f64, ptol: [f64; 2]) -> Option<(f64, f64)> {
+        let (u, v) = self.clamped_minimizer(cell, None);
+        let (d, w) = self.jets(u, v);
+        let rho2 = d[0] / w[0];
+        if rho2.is_nan() || rho2 > r * r {
+            return None;
+        }
+        let [f, fu, fv, ..] = self.f_rho(rho2, u, v);
+        let e = self.value_error(rho2);
+        // (pointing out through a face of the cell, |derivative|, width)
+        let out = |x: f64, [lo, hi]: [f64; 2], g: f64| (x == lo && g > 0.0) || (x == hi && g < 0.0);
+        let dirs = [(out(u, cell.u, fu), fu.abs(), cell.width_u(), ptol[0]), (out(v, cell.v, fv), fv.abs(), cell.width_v(), ptol[1])];
+        let slack: f64 = dirs.iter().filter(|d| !d.0).map(|d| d.1 * d.2).sum::<f64>() + e - f;
+        dirs.iter().any(|&(active, g, _, pt)| active && slack / g <= pt / 2.0).then_some((u, v))
     }
 
     /// Drop the cell when it lies outside the ball of radius `r` about Q
@@ -416,11 +503,13 @@ pub fn closest_points_surface_point(
     Ok(SurfaceClosest { distance, places, uniform })
 }
 
-/// Depth of the screening quadtree ([`screen`]): cells down to 1/16 of the
+/// Depth of the screening quadtree ([`screen`]): cells down to 1/64 of the
 /// patch's parameter square. Deeper screening certifies more cells (convexity
-/// holds on smaller cells) but costs a split per cell; on W3, W4 and W5
-/// depth 4 took fewer instructions than 3 or 5 (callgrind).
-const SCREEN_DEPTH: usize = 4;
+/// holds on smaller cells) but costs a split per cell. With the monotone
+/// test (before the face test), depths 4 to 7 took 337k, 308k, 291k and
+/// 284k instructions a query on W3, 181k, 180k, 182k and 183k on W4
+/// (callgrind): the gains stop at 6.
+const SCREEN_DEPTH: usize = 6;
 
 /// Most Newton steps in a certified cell ([`Bounds::lower_bound`],
 /// [`Bounds::stationary_point`]); from the center of a cell on which F is
@@ -496,44 +585,112 @@ fn screen(bounds: &Bounds, patch: &SurfacePatch, q: &Vec3, tol: f64, best: &mut 
     let ptol = |s: f64| if s > 0.0 { (tol / s).min(MAX_PARAM_TOL) } else { MAX_PARAM_TOL };
     let ptol = [ptol(speed_u), ptol(speed_v)];
     let mut out = Screened { survivors: Vec::new(), kept: Vec::new() };
-    let mut stack = vec![(ParamBox::UNIT, 0usize, bounds.d2.clone(), bounds.w2.clone())];
-    while let Some((cell, depth, d2, w2)) = stack.pop() {
+    // The nets of each cell (W²'s only when it is not a constant), their
+    // storage recycled through `spare`.
+    let mut spare: Vec<Bernstein2> = Vec::new();
+    let mut stack = vec![(ParamBox::UNIT, 0usize, bounds.d2.clone(), (!constant_w).then(|| bounds.w2.clone()))];
+    while let Some((cell, depth, d2, w2_cell)) = stack.pop() {
+        let w2 = w2_cell.as_ref().unwrap_or(&bounds.w2);
         let r = *best + tol;
-        if bounds.outside_nets(&d2, &w2, r) {
-            continue;
-        }
-        if bounds.convex(&d2, &w2, r) {
-            if bounds.lower_bound(&cell, r) > bounds.margin(r) {
-                continue;
+        let settled = screen_cell(bounds, patch, q, &cell, &d2, w2, r, ptol, best, found, &mut out);
+        if settled || depth == SCREEN_DEPTH {
+            if !settled {
+                out.survivors.push(cell);
+                out.kept.push(cell);
             }
-            if let Some((u, v)) = bounds.stationary_point(&cell, ptol) {
-                let place = place_on_patch(patch, u, v);
-                let d = math::dist(&place.point, q);
-                if d <= r {
-                    *best = best.min(d);
-                    found.push((d, place));
-                    out.kept.push(cell);
-                    continue;
-                }
-            }
-        }
-        if depth == SCREEN_DEPTH {
-            out.survivors.push(cell);
-            out.kept.push(cell);
+            spare.push(d2);
+            spare.extend(w2_cell);
             continue;
         }
         let (um, vm) = cell.center();
         *best = best.min(math::dist(&bez.eval(um, vm), q));
-        let (dl, dr) = d2.split_u(0.5);
-        let (wl, wr) = if constant_w { (w2.clone(), w2) } else { w2.split_u(0.5) };
-        for (d, w, u) in [(dl, wl, [cell.u[0], um]), (dr, wr, [um, cell.u[1]])] {
-            let (d_lo, d_hi) = d.split_v(0.5);
-            let (w_lo, w_hi) = if constant_w { (w.clone(), w) } else { w.split_v(0.5) };
-            stack.push((ParamBox { u, v: [cell.v[0], vm] }, depth + 1, d_lo, w_lo));
-            stack.push((ParamBox { u, v: [vm, cell.v[1]] }, depth + 1, d_hi, w_hi));
-        }
+        let [d_00, d_01, d_10, d_11] = quarters(&d2, &mut spare);
+        let [w_00, w_01, w_10, w_11] = match &w2_cell {
+            Some(w) => quarters(w, &mut spare).map(Some),
+            None => [None, None, None, None],
+        };
+        spare.push(d2);
+        spare.extend(w2_cell);
+        let (lo_u, hi_u, lo_v, hi_v) = ([cell.u[0], um], [um, cell.u[1]], [cell.v[0], vm], [vm, cell.v[1]]);
+        stack.push((ParamBox { u: lo_u, v: lo_v }, depth + 1, d_00, w_00));
+        stack.push((ParamBox { u: lo_u, v: hi_v }, depth + 1, d_01, w_01));
+        stack.push((ParamBox { u: hi_u, v: lo_v }, depth + 1, d_10, w_10));
+        stack.push((ParamBox { u: hi_u, v: hi_v }, depth + 1, d_11, w_11));
     }
     out
+}
+
+/// The four quarters of a net (u low then high, each v low then high),
+/// split at the middle in u then v, in storage taken from `spare`.
+fn quarters(net: &Bernstein2, spare: &mut Vec<Bernstein2>) -> [Bernstein2; 4] {
+    let mut take = || spare.pop().unwrap_or_else(|| net.clone());
+    let (mut lo, mut hi) = (take(), take());
+    net.split_u_into(0.5, &mut lo, &mut hi);
+    let mut q: [Bernstein2; 4] = std::array::from_fn(|_| take());
+    let [q00, q01, q10, q11] = &mut q;
+    lo.split_v_into(0.5, q00, q01);
+    hi.split_v_into(0.5, q10, q11);
+    spare.push(lo);
+    spare.push(hi);
+    q
+}
+
+/// The tests of [`screen`] on one cell with nets `d2`, `w2` (|Y|² and W²
+/// restricted to it) and r = best + tol: true when the cell is settled
+/// (dropped, or kept for the edges with its stationary point, if any, in
+/// `found`), false when it must be split.
+#[allow(clippy::too_many_arguments)]
+fn screen_cell(
+    bounds: &Bounds,
+    patch: &SurfacePatch,
+    q: &Vec3,
+    cell: &ParamBox,
+    d2: &Bernstein2,
+    w2: &Bernstein2,
+    r: f64,
+    ptol: [f64; 2],
+    best: &mut f64,
+    found: &mut Vec<(f64, Place)>,
+    out: &mut Screened,
+) -> bool {
+    let cell = *cell;
+    let bez = &patch.bezier;
+    if bounds.outside_nets(d2, w2, r) {
+        return true;
+    }
+    if bounds.monotone(d2, w2, r) {
+        out.kept.push(cell);
+        return true;
+    }
+    if bounds.convex(d2, w2, r) {
+        if bounds.lower_bound(&cell, r) > bounds.margin(r) {
+            return true;
+        }
+        if let Some((u, v)) = bounds.stationary_point(&cell, cell.center(), ptol) {
+            let place = place_on_patch(patch, u, v);
+            let d = math::dist(&place.point, q);
+            if d <= r {
+                *best = best.min(d);
+                found.push((d, place));
+                out.kept.push(cell);
+                return true;
+            }
+        }
+        if let Some(y) = bounds.minimum_on_face(&cell, r, ptol) {
+            // Any stationary point with D <= r² hugs y's face: Newton
+            // from y meets one there (else the neighbour does).
+            *best = best.min(math::dist(&bez.eval(y.0, y.1), q));
+            if let Some((u, v)) = bounds.stationary_point(&cell, y, ptol) {
+                let place = place_on_patch(patch, u, v);
+                let d = math::dist(&place.point, q);
+                *best = best.min(d);
+                found.push((d, place));
+            }
+            out.kept.push(cell);
+            return true;
+        }
+    }
+    false
 }
 
 /// What [`screen`] leaves: the cells for the bivariate solver, and every
