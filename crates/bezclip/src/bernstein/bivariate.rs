@@ -391,24 +391,42 @@ impl Bernstein2 {
     pub fn second_derivative_bounds(&self) -> (f64, f64, f64) {
         let (m, n) = (self.degree_u, self.degree_v);
         let nv = n + 1;
-        let c = &self.coeffs;
-        let (mut auu, mut avv, mut buv) = (f64::INFINITY, f64::INFINITY, 0.0f64);
         let (ku, kv, kuv) = ((m * m.saturating_sub(1)) as f64, (n * n.saturating_sub(1)) as f64, (m * n) as f64);
-        for i in 0..=m {
-            for j in 0..=n {
-                let x = c[i * nv + j];
-                if i + 2 <= m {
-                    auu = auu.min(ku * (c[(i + 2) * nv + j] - 2.0 * c[(i + 1) * nv + j] + x));
+        // Row by row (slices, so the loops carry no index checks): second
+        // differences along each row (v), between three consecutive rows
+        // (u), and mixed ones between two.
+        let rows: smallvec::SmallVec<[&[f64]; 16]> = self.coeffs.chunks_exact(nv).collect();
+        let (mut duu, mut dvv, mut duv_lo, mut duv_hi) = (f64::INFINITY, f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+        for (i, r) in rows.iter().enumerate() {
+            for w in r.windows(3) {
+                let d = w[2] - 2.0 * w[1] + w[0];
+                if d < dvv {
+                    dvv = d;
                 }
-                if j + 2 <= n {
-                    avv = avv.min(kv * (c[i * nv + j + 2] - 2.0 * c[i * nv + j + 1] + x));
+            }
+            if i + 2 <= m {
+                for ((a, b), c) in r.iter().zip(rows[i + 1]).zip(rows[i + 2]) {
+                    let d = c - 2.0 * b + a;
+                    if d < duu {
+                        duu = d;
+                    }
                 }
-                if i < m && j < n {
-                    buv = buv.max((kuv * (c[(i + 1) * nv + j + 1] - c[(i + 1) * nv + j] - c[i * nv + j + 1] + x)).abs());
+            }
+            if i < m {
+                let next = rows[i + 1];
+                for j in 0..n {
+                    let d = next[j + 1] - next[j] - r[j + 1] + r[j];
+                    if d < duv_lo {
+                        duv_lo = d;
+                    }
+                    if d > duv_hi {
+                        duv_hi = d;
+                    }
                 }
             }
         }
-        (if m < 2 { 0.0 } else { auu }, if n < 2 { 0.0 } else { avv }, buv)
+        let buv = if m == 0 || n == 0 { 0.0 } else { kuv * duv_lo.abs().max(duv_hi.abs()) };
+        (if m < 2 { 0.0 } else { ku * duu }, if n < 2 { 0.0 } else { kv * dvv }, buv)
     }
 
     /// The mean of (∂p/∂u, ∂p/∂v) over the square, exactly:
