@@ -461,9 +461,7 @@ impl Bernstein2 {
         if (a <= 0.0 && b >= 1.0) || self.degree_v == 0 {
             return;
         }
-        for row in self.coeffs.chunks_exact_mut(self.degree_v + 1) {
-            super::restrict_in_place(row, a, b);
-        }
+        restrict_within_rows(&mut self.coeffs, self.degree_v + 1, a, b);
     }
 
     /// Restricts p to \[u0, u1\] × \[v0, v1\] in place (see
@@ -497,18 +495,14 @@ impl Bernstein2 {
     /// [`Bernstein2::split_u`] into existing storage (reused, no
     /// allocation once it is large enough).
     pub fn split_u_into(&self, t: f64, left: &mut Bernstein2, right: &mut Bernstein2) {
-        let (m, nv) = (self.degree_u, self.degree_v + 1);
         right.assign(self);
         left.assign(self);
-        let s = 1.0 - t;
-        for level in 1..=m {
-            for k in 0..=(m - level) {
-                let (head, tail) = right.coeffs.split_at_mut((k + 1) * nv);
-                for (x, y) in head[k * nv..].iter_mut().zip(&tail[..nv]) {
-                    *x = s * *x + t * y;
-                }
-            }
-            left.coeffs[level * nv..(level + 1) * nv].copy_from_slice(&right.coeffs[..nv]);
+        // Row lengths of bicubic nets and their squares, at fixed lengths
+        // (unrolled row operations); any other length the same way.
+        match self.degree_v + 1 {
+            4 => split_rows_fixed::<4>(&mut right.coeffs, &mut left.coeffs, t),
+            7 => split_rows_fixed::<7>(&mut right.coeffs, &mut left.coeffs, t),
+            nv => split_rows(&mut right.coeffs, &mut left.coeffs, nv, t),
         }
     }
 
@@ -531,20 +525,15 @@ impl Bernstein2 {
     /// [`Bernstein2::split_v`] into existing storage (see
     /// [`Bernstein2::split_u_into`]).
     pub fn split_v_into(&self, t: f64, left: &mut Bernstein2, right: &mut Bernstein2) {
-        let n = self.degree_v;
         right.assign(self);
         left.assign(self);
-        let s = 1.0 - t;
-        for (r, l) in right.coeffs.chunks_exact_mut(n + 1).zip(left.coeffs.chunks_exact_mut(n + 1)) {
-            for level in 1..=n {
-                let live = &mut r[..=n - level + 1];
-                let mut next = live[live.len() - 1];
-                for x in live.iter_mut().rev().skip(1) {
-                    let cur = *x;
-                    *x = s * cur + t * next;
-                    next = cur;
+        match self.degree_v + 1 {
+            4 => split_within_rows_fixed::<4>(&mut right.coeffs, &mut left.coeffs, t),
+            7 => split_within_rows_fixed::<7>(&mut right.coeffs, &mut left.coeffs, t),
+            nv => {
+                for (r, l) in right.coeffs.chunks_exact_mut(nv).zip(left.coeffs.chunks_exact_mut(nv)) {
+                    super::split_in_place(r, t, l);
                 }
-                l[level] = live[0];
             }
         }
     }
@@ -598,11 +587,72 @@ impl Bernstein2 {
     }
 }
 
+/// De Casteljau at t on a polynomial whose Bernstein "coefficients" are
+/// the rows of `right` (rows of `len` values; a copy of the net): `right`
+/// becomes the part on \[t, 1\] and rows 1.. of `left` (a copy of the
+/// net too, so its row 0 is already right) the part on \[0, t\].
+fn split_rows(right: &mut [f64], left: &mut [f64], len: usize, t: f64) {
+    let m = right.len() / len - 1;
+    let s = 1.0 - t;
+    for level in 1..=m {
+        for k in 0..=(m - level) {
+            let (head, tail) = right.split_at_mut((k + 1) * len);
+            for (x, y) in head[k * len..].iter_mut().zip(&tail[..len]) {
+                *x = s * *x + t * y;
+            }
+        }
+        left[level * len..(level + 1) * len].copy_from_slice(&right[..len]);
+    }
+}
+
+/// [`split_rows`] for rows of a fixed length L (the row operations
+/// unrolled).
+fn split_rows_fixed<const L: usize>(right: &mut [f64], left: &mut [f64], t: f64) {
+    let m = right.len() / L - 1;
+    let s = 1.0 - t;
+    for level in 1..=m {
+        for k in 0..=(m - level) {
+            let (head, tail) = right.split_at_mut((k + 1) * L);
+            let x: &mut [f64; L] = (&mut head[k * L..]).try_into().expect("a row");
+            let y: &[f64; L] = tail[..L].try_into().expect("a row");
+            for j in 0..L {
+                x[j] = s * x[j] + t * y[j];
+            }
+        }
+        left[level * L..(level + 1) * L].copy_from_slice(&right[..L]);
+    }
+}
+
+/// De Casteljau at t within each row of fixed length L (the v direction
+/// of a row-major net): `right`'s rows become the parts on \[t, 1\],
+/// `left`'s (copies of the rows) those on \[0, t\].
+fn split_within_rows_fixed<const L: usize>(right: &mut [f64], left: &mut [f64], t: f64) {
+    let s = 1.0 - t;
+    for (r, l) in right.chunks_exact_mut(L).zip(left.chunks_exact_mut(L)) {
+        let r: &mut [f64; L] = r.try_into().expect("a row");
+        for level in 1..L {
+            for k in 0..L - level {
+                r[k] = s * r[k] + t * r[k + 1];
+            }
+            l[level] = r[0];
+        }
+    }
+}
+
 /// Restricts a polynomial whose Bernstein "coefficients" are the rows of
 /// `c` (rows of `len` values) to \[a, b\] ⊆ \[0, 1\], in place: the steps of
 /// [`super::restrict_in_place`] with each scalar operation done on a whole
 /// row.
 fn restrict_rows(c: &mut [f64], len: usize, a: f64, b: f64) {
+    match len {
+        4 => restrict_rows_fixed::<4>(c, a, b),
+        7 => restrict_rows_fixed::<7>(c, a, b),
+        _ => restrict_rows_any(c, len, a, b),
+    }
+}
+
+/// [`restrict_rows`] for any row length.
+fn restrict_rows_any(c: &mut [f64], len: usize, a: f64, b: f64) {
     let n = c.len() / len - 1;
     if b < 1.0 {
         // Keep [0, b]: level r replaces row k (k >= r, highest first) by
@@ -629,6 +679,72 @@ fn restrict_rows(c: &mut [f64], len: usize, a: f64, b: f64) {
                 for (x, q) in head[k * len..].iter_mut().zip(next) {
                     *x = s * *x + t * q;
                 }
+            }
+        }
+    }
+}
+
+/// [`restrict_rows`] for rows of a fixed length L (the row operations
+/// unrolled): the same steps.
+fn restrict_rows_fixed<const L: usize>(c: &mut [f64], a: f64, b: f64) {
+    let n = c.len() / L - 1;
+    // x = s·x + t·y on whole rows.
+    let step = |x: &mut [f64], y: &[f64], s: f64, t: f64| {
+        let x: &mut [f64; L] = x.try_into().expect("a row");
+        let y: &[f64; L] = y.try_into().expect("a row");
+        for j in 0..L {
+            x[j] = s * x[j] + t * y[j];
+        }
+    };
+    if b < 1.0 {
+        let s = 1.0 - b;
+        for r in 1..=n {
+            for k in (r..=n).rev() {
+                let (head, tail) = c.split_at_mut(k * L);
+                step(&mut tail[..L], &head[(k - 1) * L..], b, s);
+            }
+        }
+    }
+    if a > 0.0 {
+        let t = a / b;
+        let s = 1.0 - t;
+        for m in (1..=n).rev() {
+            for k in 0..m {
+                let (head, tail) = c.split_at_mut((k + 1) * L);
+                step(&mut head[k * L..], &tail[..L], s, t);
+            }
+        }
+    }
+}
+
+/// Restricts each row of `c` (rows of `len` values, each a univariate
+/// polynomial in v) to \[a, b\] ⊆ \[0, 1\], in place
+/// ([`super::restrict_in_place`]; rows of 4 and 7 values at fixed length).
+fn restrict_within_rows(c: &mut [f64], len: usize, a: f64, b: f64) {
+    match len {
+        4 => c.chunks_exact_mut(4).for_each(|r| restrict_row_fixed::<4>(r.try_into().expect("a row"), a, b)),
+        7 => c.chunks_exact_mut(7).for_each(|r| restrict_row_fixed::<7>(r.try_into().expect("a row"), a, b)),
+        _ => c.chunks_exact_mut(len).for_each(|r| super::restrict_in_place(r, a, b)),
+    }
+}
+
+/// [`super::restrict_in_place`] on L coefficients (the same steps,
+/// unrolled).
+fn restrict_row_fixed<const L: usize>(c: &mut [f64; L], a: f64, b: f64) {
+    if b < 1.0 {
+        let s = 1.0 - b;
+        for r in 1..L {
+            for k in (r..L).rev() {
+                c[k] = s * c[k - 1] + b * c[k];
+            }
+        }
+    }
+    if a > 0.0 {
+        let t = a / b;
+        let s = 1.0 - t;
+        for m in (1..L).rev() {
+            for k in 0..m {
+                c[k] = s * c[k] + t * c[k + 1];
             }
         }
     }
@@ -853,9 +969,7 @@ pub fn restrict_net_v_in_place(c: &mut [f64], len: usize, a: f64, b: f64) {
     if (a <= 0.0 && b >= 1.0) || len <= 1 {
         return;
     }
-    for row in c.chunks_mut(len) {
-        super::restrict_in_place(row, a, b);
-    }
+    restrict_within_rows(c, len, a, b);
 }
 
 /// The mean of (∂p/∂u, ∂p/∂v) over the square for a row-major net of
@@ -999,5 +1113,31 @@ mod tests {
         let (mut l, mut r) = (Bernstein2::constant(0.0, 0, 0), Bernstein2::constant(0.0, 0, 0));
         p.split_v_into(0.3, &mut l, &mut r);
         assert_eq!((l, r), p.split_v(0.3));
+    }
+
+    /// Splits and restrictions at every row length, the unrolled ones (4
+    /// and 7 values a row) included, against evaluation at the mapped
+    /// parameters.
+    #[test]
+    fn splits_and_restrictions_at_fixed_and_other_row_lengths() {
+        for (m, n) in [(3, 3), (6, 6), (2, 4), (6, 3), (3, 6), (1, 0)] {
+            let coeffs = (0..(m + 1) * (n + 1)).map(|k| ((k * 37 % 11) as f64 - 5.0) * 0.3 + (k as f64).sin()).collect();
+            let p = Bernstein2::new(m, n, coeffs);
+            let (lu, ru) = p.split_u(0.3);
+            let (lv, rv) = p.split_v(0.7);
+            let r = p.restrict(0.2, 0.65, 0.1, 0.8);
+            let mut net = p.coeffs().to_vec();
+            restrict_net_u_in_place(&mut net, n + 1, 0.2, 0.65);
+            restrict_net_v_in_place(&mut net, n + 1, 0.1, 0.8);
+            let rn = Bernstein2::new(m, n, net);
+            let scale = p.max_abs();
+            for (u, v) in [(0.0, 0.0), (0.1, 0.9), (0.5, 0.5), (0.77, 0.23), (1.0, 1.0)] {
+                let close = |a: f64, b: f64| (a - b).abs() <= 1e-13 * scale;
+                assert!(close(lu.eval(u, v), p.eval(0.3 * u, v)) && close(ru.eval(u, v), p.eval(0.3 + 0.7 * u, v)), "({m}, {n}) u");
+                assert!(close(lv.eval(u, v), p.eval(u, 0.7 * v)) && close(rv.eval(u, v), p.eval(u, 0.7 + 0.3 * v)), "({m}, {n}) v");
+                let want = p.eval(0.2 + 0.45 * u, 0.1 + 0.7 * v);
+                assert!(close(r.eval(u, v), want) && close(rn.eval(u, v), want), "({m}, {n}) restrict");
+            }
+        }
     }
 }
