@@ -233,6 +233,8 @@ pub struct Surface {
     bvh: std::sync::OnceLock<bvh::Bvh>,
     /// One cell per patch, each formed on its patch's first use.
     distance_nets: std::sync::OnceLock<Vec<std::sync::OnceLock<distance_nets::DistanceNets>>>,
+    /// Each patch's four edge curves, likewise.
+    edge_curves: std::sync::OnceLock<Vec<std::sync::OnceLock<[crate::curve::Curve; 4]>>>,
 }
 
 impl PartialEq for Surface {
@@ -244,7 +246,12 @@ impl PartialEq for Surface {
 impl Surface {
     /// A surface of these patches.
     pub fn new(patches: Vec<SurfacePatch>) -> Self {
-        Self { patches, bvh: std::sync::OnceLock::new(), distance_nets: std::sync::OnceLock::new() }
+        Self {
+            patches,
+            bvh: std::sync::OnceLock::new(),
+            distance_nets: std::sync::OnceLock::new(),
+            edge_curves: std::sync::OnceLock::new(),
+        }
     }
 
     /// A single Bézier patch on \[0, 1\]².
@@ -283,12 +290,29 @@ impl Surface {
         })
     }
 
-    /// Forms every patch's distance nets now (for a model that will answer
-    /// many queries: a batch then does not pay them inside its first
-    /// answers).
+    /// Patch k's edges as curves: u = 0 and u = 1 (curves in v), v = 0 and
+    /// v = 1 (curves in u), formed on the patch's first use and kept with
+    /// the polynomials a curve query derives from them once (its hodograph
+    /// and tangency products), so that edge solves against many points
+    /// form them once.
+    ///
+    /// # Panics
+    /// If k is not a patch index.
+    pub fn edge_curves(&self, k: usize) -> &[crate::curve::Curve; 4] {
+        let cells = self.edge_curves.get_or_init(|| (0..self.patches.len()).map(|_| std::sync::OnceLock::new()).collect());
+        cells[k].get_or_init(|| {
+            let b = &self.patches[k].bezier;
+            [b.iso_u(0.0), b.iso_u(1.0), b.iso_v(0.0), b.iso_v(1.0)].map(crate::curve::Curve::from_bezier)
+        })
+    }
+
+    /// Forms every patch's distance nets and edge curves now (for a model
+    /// that will answer many queries: a batch then does not pay them inside
+    /// its first answers).
     pub fn prepare_distance_nets(&self) {
         for k in 0..self.patches.len() {
             self.distance_nets(k);
+            self.edge_curves(k);
         }
     }
 

@@ -76,7 +76,7 @@ use crate::bernstein::bivariate::{ratio_bounds, Bernstein2, TensorJet};
 use crate::clip::bivariate::{ParamBox, Vanishing, Verdict};
 use crate::math::{self, Vec3};
 use crate::query::distance::distance_curve_point::{closest_on_curve, result_from_gap};
-use crate::query::extrema::extrema_surface_point::{patch_edge, place_on_patch, PatchSystem, POINT_CELL_TOLS};
+use crate::query::extrema::extrema_surface_point::{edge_map, place_on_patch, PatchSystem, POINT_CELL_TOLS};
 use crate::query::surface_roots::MAX_PARAM_TOL;
 use crate::query::{DistanceResult, Place, QueryError, QueryOptions, QueryStats};
 use crate::surface::distance_nets::DistanceNets;
@@ -470,12 +470,12 @@ pub fn closest_points_surface_point(
                 if !vanishes && !touched(e) {
                     continue;
                 }
-                let (curve, map) = patch_edge(bez, e);
+                let (curve, map) = (&surface.edge_curves(k)[e], edge_map(e));
                 let (lo, hi) = curve.pieces[0].bezier.control_box();
                 if !vanishes && math::box_distance(&lo, &hi, q) > best + tol {
                     continue;
                 }
-                let c = closest_on_curve(&curve, q, opts, stats)?;
+                let c = closest_on_curve(curve, q, opts, stats)?;
                 let (s, t) = map(c.place.param[0]);
                 let place = place_on_patch(patch, s, t);
                 let d = math::dist(&place.point, q);

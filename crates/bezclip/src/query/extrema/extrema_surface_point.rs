@@ -61,7 +61,7 @@ use crate::query::{ExtremaResult, ExtremumKind, Place, QueryError, QueryOptions,
 use crate::surface::{RationalBezierSurface, Surface};
 
 pub use crate::query::surface_roots::{cell_is_point, POINT_CELL_TOLS};
-pub(crate) use crate::query::surface_roots::{patch_edge, patch_edges, place_on_patch};
+pub(crate) use crate::query::surface_roots::{edge_map, patch_edges, place_on_patch};
 
 /// Equations 12 and 13 on one patch for one point.
 #[derive(Clone, Debug)]
