@@ -299,6 +299,48 @@ impl Bernstein2 {
     }
 }
 
+/// [`Bernstein2::second_derivative_bounds`] of a row-major net of degrees
+/// (m, n).
+fn net_second_derivative_bounds(c: &[f64], m: usize, n: usize) -> (f64, f64, f64) {
+    let nv = n + 1;
+    let (ku, kv, kuv) = ((m * m.saturating_sub(1)) as f64, (n * n.saturating_sub(1)) as f64, (m * n) as f64);
+    // Row by row (slices, so the loops carry no index checks): second
+    // differences along each row (v), between three consecutive rows
+    // (u), and mixed ones between two.
+    let rows: smallvec::SmallVec<[&[f64]; 16]> = c.chunks_exact(nv).collect();
+    let (mut duu, mut dvv, mut duv_lo, mut duv_hi) = (f64::INFINITY, f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    for (i, r) in rows.iter().enumerate() {
+        for w in r.windows(3) {
+            let d = w[2] - 2.0 * w[1] + w[0];
+            if d < dvv {
+                dvv = d;
+            }
+        }
+        if i + 2 <= m {
+            for ((a, b), c) in r.iter().zip(rows[i + 1]).zip(rows[i + 2]) {
+                let d = c - 2.0 * b + a;
+                if d < duu {
+                    duu = d;
+                }
+            }
+        }
+        if i < m {
+            let next = rows[i + 1];
+            for j in 0..n {
+                let d = next[j + 1] - next[j] - r[j + 1] + r[j];
+                if d < duv_lo {
+                    duv_lo = d;
+                }
+                if d > duv_hi {
+                    duv_hi = d;
+                }
+            }
+        }
+    }
+    let buv = if m == 0 || n == 0 { 0.0 } else { kuv * duv_lo.abs().max(duv_hi.abs()) };
+    (if m < 2 { 0.0 } else { ku * duu }, if n < 2 { 0.0 } else { kv * dvv }, buv)
+}
+
 /// The tensor product p(u)·q(v) of two univariate polynomials.
 pub fn tensor(p: &Bernstein, q: &Bernstein) -> Bernstein2 {
     let mut c = Vec::with_capacity(p.coeffs().len() * q.coeffs().len());
@@ -389,44 +431,19 @@ impl Bernstein2 {
     /// nets m(m-1)Δ²_u c (degrees (m-2, n)), n(n-1)Δ²_v c and mnΔ_uΔ_v c.
     /// A degree below 2 gives 0 for that second derivative.
     pub fn second_derivative_bounds(&self) -> (f64, f64, f64) {
-        let (m, n) = (self.degree_u, self.degree_v);
-        let nv = n + 1;
-        let (ku, kv, kuv) = ((m * m.saturating_sub(1)) as f64, (n * n.saturating_sub(1)) as f64, (m * n) as f64);
-        // Row by row (slices, so the loops carry no index checks): second
-        // differences along each row (v), between three consecutive rows
-        // (u), and mixed ones between two.
-        let rows: smallvec::SmallVec<[&[f64]; 16]> = self.coeffs.chunks_exact(nv).collect();
-        let (mut duu, mut dvv, mut duv_lo, mut duv_hi) = (f64::INFINITY, f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY);
-        for (i, r) in rows.iter().enumerate() {
-            for w in r.windows(3) {
-                let d = w[2] - 2.0 * w[1] + w[0];
-                if d < dvv {
-                    dvv = d;
-                }
-            }
-            if i + 2 <= m {
-                for ((a, b), c) in r.iter().zip(rows[i + 1]).zip(rows[i + 2]) {
-                    let d = c - 2.0 * b + a;
-                    if d < duu {
-                        duu = d;
-                    }
-                }
-            }
-            if i < m {
-                let next = rows[i + 1];
-                for j in 0..n {
-                    let d = next[j + 1] - next[j] - r[j + 1] + r[j];
-                    if d < duv_lo {
-                        duv_lo = d;
-                    }
-                    if d > duv_hi {
-                        duv_hi = d;
-                    }
-                }
-            }
-        }
-        let buv = if m == 0 || n == 0 { 0.0 } else { kuv * duv_lo.abs().max(duv_hi.abs()) };
-        (if m < 2 { 0.0 } else { ku * duu }, if n < 2 { 0.0 } else { kv * dvv }, buv)
+        net_second_derivative_bounds(&self.coeffs, self.degree_u, self.degree_v)
+    }
+
+    /// [`Bernstein2::second_derivative_bounds`] of a·p + b·q for p and q of
+    /// the same degrees, the combination formed on the stack (as
+    /// [`Bernstein2::combine`] would form it), not on the heap.
+    ///
+    /// # Panics
+    /// If the degrees differ.
+    pub fn combined_second_derivative_bounds(a: f64, p: &Bernstein2, b: f64, q: &Bernstein2) -> (f64, f64, f64) {
+        assert!(p.degree_u == q.degree_u && p.degree_v == q.degree_v, "combined bounds need equal degrees");
+        let c: smallvec::SmallVec<[f64; 64]> = p.coeffs.iter().zip(&q.coeffs).map(|(x, y)| a * x + b * y).collect();
+        net_second_derivative_bounds(&c, p.degree_u, p.degree_v)
     }
 
     /// The mean of (∂p/∂u, ∂p/∂v) over the square, exactly:
@@ -779,19 +796,19 @@ impl TensorJet {
         let [bu, du, ddu] = &self.u;
         let [bv, dv, ddv] = &self.v;
         let mut out = [0.0; 6];
-        for (i, row) in c.chunks_exact(nv).enumerate() {
+        for (((row, bu), du), ddu) in c.chunks_exact(nv).zip(bu).zip(du).zip(ddu) {
             let (mut r, mut rv, mut rvv) = (0.0, 0.0, 0.0);
-            for (j, x) in row.iter().enumerate() {
-                r += bv[j] * x;
-                rv += dv[j] * x;
-                rvv += ddv[j] * x;
+            for (((x, bv), dv), ddv) in row.iter().zip(bv).zip(dv).zip(ddv) {
+                r += bv * x;
+                rv += dv * x;
+                rvv += ddv * x;
             }
-            out[0] += bu[i] * r;
-            out[1] += du[i] * r;
-            out[2] += bu[i] * rv;
-            out[3] += ddu[i] * r;
-            out[4] += du[i] * rv;
-            out[5] += bu[i] * rvv;
+            out[0] += bu * r;
+            out[1] += du * r;
+            out[2] += bu * rv;
+            out[3] += ddu * r;
+            out[4] += du * rv;
+            out[5] += bu * rvv;
         }
         out
     }

@@ -175,14 +175,14 @@ impl Bounds {
     /// True when the cell holds no stationary point of D with D <= r²:
     /// one partial derivative of F_ρ = |Y|² - ρ²W² keeps one sign on the
     /// closed cell (its derivative net's coefficients, beyond their errors)
-    /// for both ρ = ρ_lo and ρ = r (ρ_lo² a lower bound of D on the cell).
+    /// for both ρ = ρ_lo and ρ = r ([`Bounds::rho_lo`]).
     ///
     /// At a stationary point x of D with D(x) = ρ² (so ρ in \[ρ_lo, r\]),
     /// ∇F_ρ(x) = W²∇D + (D - ρ²)∇W² = 0; but each partial of F_ρ is
     /// affine in ρ², so one sign at both ends is one sign at every ρ
     /// between. The minimum of D on such a cell lies on its boundary: on
     /// the patch's edges (solved as curves) or in a neighbouring cell.
-    fn monotone(&self, d2: &Bernstein2, w2: &Bernstein2, r: f64) -> bool {
+    fn monotone(&self, d2: &Bernstein2, w2: &Bernstein2, rho_lo: f64, r: f64) -> bool {
         let degrees = [d2.degree_u() as f64, d2.degree_v() as f64];
         let sign = |rho: f64, k: usize| {
             let margin = 4.0 * degrees[k] * self.coeff_error(rho);
@@ -192,17 +192,14 @@ impl Bounds {
             // F_ρ's partials are |Y|²'s for every ρ.
             return (0..2).any(|k| sign(0.0, k).is_some());
         }
-        let (lo, _) = ratio_bounds(d2, w2);
-        let rho_lo = lo.max(0.0).sqrt().min(r);
         (0..2).any(|k| sign(rho_lo, k).is_some_and(|s| sign(r, k) == Some(s)))
     }
 
     /// True when F_ρ = |Y|² - ρ²W² is strictly convex on the cell (nets
-    /// `d2`, `w2`) for every ρ in \[ρ_lo, r\] (ρ_lo² a lower bound of D on
-    /// the cell, 0 for a polynomial patch, where the Hessian does not depend
-    /// on ρ): the Hessian is linear in ρ², so positive definite at both ends
-    /// suffices, and each is proven
-    /// from the coefficient ranges of the second-derivative nets
+    /// `d2`, `w2`) for every ρ in \[ρ_lo, r\] ([`Bounds::rho_lo`]; for a
+    /// polynomial patch the Hessian does not depend on ρ): the Hessian is
+    /// linear in ρ², so positive definite at both ends suffices, and each
+    /// is proven from the coefficient ranges of the second-derivative nets
     /// (min F_uu > 0, min F_vv > 0, min F_uu · min F_vv > max |F_uv|²,
     /// each beyond the differences of the coefficients' errors).
     ///
@@ -210,24 +207,30 @@ impl Bounds {
     /// the unique minimizer of D on the cell: ∇F_ρ(x) = W²∇D + (D - ρ²)∇W²
     /// = 0, so x minimizes the convex F_ρ, F_ρ >= F_ρ(x) = 0 on the cell
     /// (D >= ρ²), with equality only at x.
-    fn convex(&self, d2: &Bernstein2, w2: &Bernstein2, r: f64) -> bool {
+    fn convex(&self, d2: &Bernstein2, w2: &Bernstein2, rho_lo: f64, r: f64) -> bool {
         let (m, n) = (d2.degree_u() as f64, d2.degree_v() as f64);
-        let constant_w = w2.degree_u() == 0 && w2.degree_v() == 0;
-        let check = |p: &Bernstein2, rho: f64| {
+        let check = |(auu, avv, buv): (f64, f64, f64), rho: f64| {
             let e = 8.0 * self.coeff_error(rho);
-            let (auu, avv, buv) = p.second_derivative_bounds();
             let (auu, avv, buv) = (auu - m * (m - 1.0) * e, avv - n * (n - 1.0) * e, buv + m * n * e);
             auu > 0.0 && avv > 0.0 && auu * avv > buv * buv
         };
-        if constant_w {
-            return check(d2, 0.0);
+        if w2.degree_u() == 0 && w2.degree_v() == 0 {
+            return check(d2.second_derivative_bounds(), 0.0);
         }
-        // D >= ρ_lo² = min_ij d2_ij / w2_ij on the cell (D = d2 / w2 is a
-        // convex combination of the ratios), so no stationary point has a
-        // value below it: ρ in [ρ_lo, r] suffices.
+        let bounds = |rho: f64| Bernstein2::combined_second_derivative_bounds(1.0, d2, -rho * rho, w2);
+        check(bounds(rho_lo), rho_lo) && check(bounds(r), r)
+    }
+
+    /// ρ_lo = sqrt(min_ij d2_ij / w2_ij), at most r: D >= ρ_lo² on the cell
+    /// (D = d2 / w2 is a convex combination of the ratios), so a
+    /// stationary point there with D <= r² has ρ = sqrt(D) in \[ρ_lo, r\].
+    /// 0 for a constant W² (where ρ does not matter).
+    fn rho_lo(d2: &Bernstein2, w2: &Bernstein2, r: f64) -> f64 {
+        if w2.degree_u() == 0 && w2.degree_v() == 0 {
+            return 0.0;
+        }
         let (lo, _) = ratio_bounds(d2, w2);
-        let rho_lo = lo.max(0.0).sqrt().min(r);
-        check(&Bernstein2::combine(1.0, d2, -rho_lo * rho_lo, w2), rho_lo) && check(&Bernstein2::combine(1.0, d2, -r * r, w2), r)
+        lo.max(0.0).sqrt().min(r)
     }
 
     /// (F, F_u, F_v, F_uu, F_uv, F_vv) of F = |Y|² - ρ²W² at (u, v) in patch
@@ -658,11 +661,12 @@ fn screen_cell(
     if bounds.outside_nets(d2, w2, r) {
         return true;
     }
-    if bounds.monotone(d2, w2, r) {
+    let rho_lo = Bounds::rho_lo(d2, w2, r);
+    if bounds.monotone(d2, w2, rho_lo, r) {
         out.kept.push(cell);
         return true;
     }
-    if bounds.convex(d2, w2, r) {
+    if bounds.convex(d2, w2, rho_lo, r) {
         if bounds.lower_bound(&cell, r) > bounds.margin(r) {
             return true;
         }
