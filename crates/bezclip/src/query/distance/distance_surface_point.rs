@@ -434,10 +434,11 @@ pub fn closest_points_surface_point(
             }
             let patch = &surface.patches[k];
             let bez = &patch.bezier;
-            best = best.min(seed_distance(bez, q));
+            let (seed, seed_at) = seed_distance(bez, q);
+            best = best.min(seed);
             let nets = surface.distance_nets(k);
             let mut bounds = Bounds::from_nets(bez, nets, q);
-            let screened = screen(&bounds, patch, q, tol, &mut best, &mut found);
+            let screened = screen(&bounds, patch, q, seed_at, tol, &mut best, &mut found);
             let survivors = &screened.survivors;
             if screened.kept.is_empty() {
                 return Ok(best + tol);
@@ -533,9 +534,11 @@ const SEED_STEPS: usize = 4;
 
 /// An upper bound of the distance from `q` to the patch: the least distance
 /// at the points of a grid, lowered by a few box-constrained Gauss-Newton
-/// steps from the best of them. Any point's distance is a valid bound; a
-/// tight one lets the sign tests drop more of the patch from the start.
-fn seed_distance(bez: &RationalBezierSurface, q: &Vec3) -> f64 {
+/// steps from the best of them, and the (u, v) where it was met (where
+/// the screening's Newton starts in the cell that holds it). Any point's
+/// distance is a valid bound; a tight one lets the sign tests drop more of
+/// the patch from the start.
+fn seed_distance(bez: &RationalBezierSurface, q: &Vec3) -> (f64, (f64, f64)) {
     let ts: [f64; SEED_GRID] = std::array::from_fn(|i| i as f64 / (SEED_GRID - 1) as f64);
     let mut vals = [[0.0; SEED_GRID * SEED_GRID]; 4];
     for (c, x) in bez.numerators().iter().enumerate() {
@@ -572,7 +575,7 @@ fn seed_distance(bez: &RationalBezierSurface, q: &Vec3) -> f64 {
         }
         (best, u, v) = (d, nu, nv);
     }
-    best
+    (best, (u, v))
 }
 
 /// The cells of a quadtree of depth [`SCREEN_DEPTH`] over the patch that
@@ -581,7 +584,16 @@ fn seed_distance(bez: &RationalBezierSurface, q: &Vec3) -> f64 {
 /// stationary points of certified cells go to `found`, `best` is lowered by
 /// them and by the centers of the cells split. `kept` empty: the patch
 /// holds no point within best + tol.
-fn screen(bounds: &Bounds, patch: &SurfacePatch, q: &Vec3, tol: f64, best: &mut f64, found: &mut Vec<(f64, Place)>) -> Screened {
+#[allow(clippy::too_many_arguments)]
+fn screen(
+    bounds: &Bounds,
+    patch: &SurfacePatch,
+    q: &Vec3,
+    seed_at: (f64, f64),
+    tol: f64,
+    best: &mut f64,
+    found: &mut Vec<(f64, Place)>,
+) -> Screened {
     let bez = &patch.bezier;
     let constant_w = bounds.w2.degree_u() == 0 && bounds.w2.degree_v() == 0;
     let (speed_u, speed_v) = crate::surface::net_speeds(bez);
@@ -595,7 +607,7 @@ fn screen(bounds: &Bounds, patch: &SurfacePatch, q: &Vec3, tol: f64, best: &mut 
     while let Some((cell, depth, d2, w2_cell)) = stack.pop() {
         let w2 = w2_cell.as_ref().unwrap_or(&bounds.w2);
         let r = *best + tol;
-        let settled = screen_cell(bounds, patch, q, &cell, &d2, w2, r, ptol, best, found, &mut out);
+        let settled = screen_cell(bounds, patch, q, &cell, &d2, w2, r, ptol, seed_at, best, found, &mut out);
         if settled || depth == SCREEN_DEPTH {
             if !settled {
                 out.survivors.push(cell);
@@ -652,6 +664,7 @@ fn screen_cell(
     w2: &Bernstein2,
     r: f64,
     ptol: [f64; 2],
+    seed_at: (f64, f64),
     best: &mut f64,
     found: &mut Vec<(f64, Place)>,
     out: &mut Screened,
@@ -667,10 +680,14 @@ fn screen_cell(
         return true;
     }
     if bounds.convex(d2, w2, rho_lo, r) {
-        if bounds.lower_bound(&cell, r) > bounds.margin(r) {
-            return true;
-        }
-        if let Some((u, v)) = bounds.stationary_point(&cell, cell.center(), ptol) {
+        // The stationary point first: where Newton finds one within r, the
+        // lower bound (at most F_r there, below 0) could not drop the cell.
+        // Newton from the seed's point when it lies in the cell (it is
+        // then usually a step or two from the minimizer), else the center.
+        let (su, sv) = seed_at;
+        let inside = su >= cell.u[0] && su <= cell.u[1] && sv >= cell.v[0] && sv <= cell.v[1];
+        let start = if inside { seed_at } else { cell.center() };
+        if let Some((u, v)) = bounds.stationary_point(&cell, start, ptol) {
             let place = place_on_patch(patch, u, v);
             let d = math::dist(&place.point, q);
             if d <= r {
@@ -679,6 +696,9 @@ fn screen_cell(
                 out.kept.push(cell);
                 return true;
             }
+        }
+        if bounds.lower_bound(&cell, r) > bounds.margin(r) {
+            return true;
         }
         if let Some(y) = bounds.minimum_on_face(&cell, r, ptol) {
             // Any stationary point with D <= r² hugs y's face: Newton
