@@ -166,6 +166,21 @@ impl Bounds {
         64.0 * f64::EPSILON * (self.d2.max_abs() + rho2 * self.w2.max_abs())
     }
 
+    /// An upper bound of the distance at a corner of a cell from the
+    /// corner coefficients `d`, `w` of its nets (the values of |Y|² and W²
+    /// there, up to the nets' errors): sqrt((d + e_d) / (w - e_w)), with
+    /// e_d the formation roundoff plus the splits' ulps and e_w the
+    /// latter's for W². A cell's corners come with its nets, so the
+    /// screening lowers the best distance by the center of each cell it
+    /// splits without evaluating the patch.
+    fn distance_above(&self, d: f64, w: f64) -> f64 {
+        let e_w = 16.0 * f64::EPSILON * self.w2.max_abs();
+        if w <= e_w {
+            return f64::INFINITY;
+        }
+        ((d + self.coeff_error(0.0)).max(0.0) / (w - e_w)).sqrt()
+    }
+
     /// The margin a value of |Y|² - r²W² computed at a point (with its
     /// tangent-plane correction) must exceed to prove it positive.
     fn margin(&self, r: f64) -> f64 {
@@ -559,8 +574,9 @@ fn seed_distance(bez: &RationalBezierSurface, q: &Vec3) -> (f64, (f64, f64)) {
         }
     }
     let (mut u, mut v) = at;
+    let mut jet = bez.eval_with_partials(u, v);
     for _ in 0..SEED_STEPS {
-        let (p, su, sv) = bez.eval_with_partials(u, v);
+        let (p, su, sv) = jet;
         let r = math::sub(&p, q);
         let (a, b, c) = (math::dot(&su, &su), math::dot(&su, &sv), math::dot(&sv, &sv));
         let (gu, gv) = (math::dot(&su, &r), math::dot(&sv, &r));
@@ -569,7 +585,9 @@ fn seed_distance(bez: &RationalBezierSurface, q: &Vec3) -> (f64, (f64, f64)) {
             break;
         }
         let (nu, nv) = ((u - (c * gu - b * gv) / det).clamp(0.0, 1.0), (v - (a * gv - b * gu) / det).clamp(0.0, 1.0));
-        let d = math::dist(&bez.eval(nu, nv), q);
+        // The next point's partials serve the next step.
+        jet = bez.eval_with_partials(nu, nv);
+        let d = math::dist(&jet.0, q);
         if d.is_nan() || d >= best {
             break;
         }
@@ -618,12 +636,13 @@ fn screen(
             continue;
         }
         let (um, vm) = cell.center();
-        *best = best.min(math::dist(&bez.eval(um, vm), q));
         let [d_00, d_01, d_10, d_11] = quarters(&d2, &mut spare);
         let [w_00, w_01, w_10, w_11] = match &w2_cell {
             Some(w) => quarters(w, &mut spare).map(Some),
             None => [None, None, None, None],
         };
+        let w_center = w_11.as_ref().unwrap_or(&bounds.w2).coeffs()[0];
+        *best = best.min(bounds.distance_above(d_11.coeffs()[0], w_center));
         spare.push(d2);
         spare.extend(w2_cell);
         let (lo_u, hi_u, lo_v, hi_v) = ([cell.u[0], um], [um, cell.u[1]], [cell.v[0], vm], [vm, cell.v[1]]);
