@@ -105,6 +105,10 @@ struct Bounds {
     /// [`DistanceNets`] (`DistanceNets::squared_offset`).
     /// It is what decides near Q: there r² (r ≈ tol) is far below it.
     roundoff: f64,
+    /// max |d2_ij| and max |w2_ij|: the scales of the ulps of every value
+    /// formed from the nets (kept: the tests ask for them per cell).
+    d2_max: f64,
+    w2_max: f64,
     /// Y_c = X_c - Q_c·W and W: their jets give those of d2 and w2 at a
     /// point (cheaper than evaluating the product nets).
     offsets: [Bernstein2; 3],
@@ -124,7 +128,8 @@ impl Bounds {
         let offsets = [x[0].add_scaled(w, -q[0]), x[1].add_scaled(w, -q[1]), x[2].add_scaled(w, -q[2])];
         let (d2, roundoff) = nets.squared_offset(q);
         let w2 = nets.weight_squared();
-        Self { d2_cell: d2.clone(), w2_cell: w2.clone(), d2, w2, roundoff, offsets, weight: w.clone() }
+        let (d2_max, w2_max) = (d2.max_abs(), w2.max_abs());
+        Self { d2_cell: d2.clone(), w2_cell: w2.clone(), d2, w2, roundoff, d2_max, w2_max, offsets, weight: w.clone() }
     }
 
     /// Restricts d2 and w2 to `cell` (into `d2_cell`, `w2_cell`); true when
@@ -155,7 +160,7 @@ impl Bounds {
     /// The largest error of a coefficient (or a value) of |Y|² - r²W²:
     /// the formation roundoff plus a few ulps of the magnitudes.
     fn coeff_error(&self, r: f64) -> f64 {
-        self.roundoff + 16.0 * f64::EPSILON * (self.d2.max_abs() + r * r * self.w2.max_abs())
+        self.roundoff + 16.0 * f64::EPSILON * (self.d2_max + r * r * self.w2_max)
     }
 
     /// A bound of the error of F_ρ = |Y|² - ρ²W² (`rho2` = ρ²) and of its
@@ -163,7 +168,7 @@ impl Bounds {
     /// Y and W ([`Bounds::jets`]; not from the nets, so without their
     /// formation roundoff): a few dozen ulps of the magnitudes.
     fn value_error(&self, rho2: f64) -> f64 {
-        64.0 * f64::EPSILON * (self.d2.max_abs() + rho2 * self.w2.max_abs())
+        64.0 * f64::EPSILON * (self.d2_max + rho2 * self.w2_max)
     }
 
     /// An upper bound of the distance at a corner of a cell from the
@@ -174,7 +179,7 @@ impl Bounds {
     /// screening lowers the best distance by the center of each cell it
     /// splits without evaluating the patch.
     fn distance_above(&self, d: f64, w: f64) -> f64 {
-        let e_w = 16.0 * f64::EPSILON * self.w2.max_abs();
+        let e_w = 16.0 * f64::EPSILON * self.w2_max;
         if w <= e_w {
             return f64::INFINITY;
         }
