@@ -176,7 +176,8 @@ impl PreparedPatch {
         // d₁ one-signed (beyond its roundoff) proves a miss before d₂ is formed.
         let one_signed = |d: &[f64], t: f64| {
             let (lo, hi) = coeff_bounds(d);
-            lo > t + net_roundoff(d, self.m, self.n) || hi < -(t + net_roundoff(d, self.m, self.n))
+            let margin = t + net_roundoff(d, self.m, self.n);
+            lo > margin || hi < -margin
         };
         let (d1, t1) = self.plane_function(&frame[0], &ray.origin);
         if one_signed(&d1, t1) {
