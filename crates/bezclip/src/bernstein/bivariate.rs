@@ -563,25 +563,7 @@ impl Bernstein2 {
     /// # Panics
     /// If `out` is shorter than the grid.
     pub fn eval_grid(&self, us: &[f64], vs: &[f64], out: &mut [f64]) {
-        let (m, n) = (self.degree_u, self.degree_v);
-        let mut bv: smallvec::SmallVec<[f64; 64]> = smallvec::smallvec![0.0; vs.len() * (n + 1)];
-        for (&v, b) in vs.iter().zip(bv.chunks_exact_mut(n + 1)) {
-            super::basis_into(n, v, b);
-        }
-        let mut row: Coeffs = smallvec::smallvec![0.0; n + 1];
-        let mut bu: Coeffs = smallvec::smallvec![0.0; m + 1];
-        for (a, &u) in us.iter().enumerate() {
-            row.iter_mut().for_each(|x| *x = 0.0);
-            super::basis_into(m, u, &mut bu);
-            for (ci, b) in self.coeffs.chunks_exact(n + 1).zip(&bu) {
-                for (x, c) in row.iter_mut().zip(ci) {
-                    *x += b * c;
-                }
-            }
-            for (b, bj) in bv.chunks_exact(n + 1).enumerate() {
-                out[a * vs.len() + b] = row.iter().zip(bj).map(|(x, y)| x * y).sum();
-            }
-        }
+        TensorGrid::new(self.degree_u, self.degree_v, us, vs).eval(&self.coeffs, out);
     }
 
     /// a·p + b·q for p and q of the same degrees (a coefficientwise
@@ -811,6 +793,58 @@ impl TensorJet {
             out[5] += bu * rvv;
         }
         out
+    }
+}
+
+/// The tensor-product Bernstein basis of degrees (m, n) at every point of
+/// a grid `us` × `vs` (the basis values at each coordinate once), shared by
+/// the nets evaluated on the same grid (a patch's numerators and weight);
+/// each net then costs two small matrix products,
+/// O(m·n·|us| + n·|us|·|vs|).
+#[derive(Clone, Debug)]
+pub struct TensorGrid {
+    n: usize,
+    /// B_i^m(us\[a\]) at `bu[a * (m + 1) + i]`.
+    bu: smallvec::SmallVec<[f64; 64]>,
+    /// B_j^n(vs\[b\]) at `bv[b * (n + 1) + j]`.
+    bv: smallvec::SmallVec<[f64; 64]>,
+}
+
+impl TensorGrid {
+    /// The basis of degrees (m, n) on the grid `us` × `vs`.
+    pub fn new(m: usize, n: usize, us: &[f64], vs: &[f64]) -> Self {
+        let mut bu: smallvec::SmallVec<[f64; 64]> = smallvec::smallvec![0.0; us.len() * (m + 1)];
+        for (&u, b) in us.iter().zip(bu.chunks_exact_mut(m + 1)) {
+            super::basis_into(m, u, b);
+        }
+        let mut bv: smallvec::SmallVec<[f64; 64]> = smallvec::smallvec![0.0; vs.len() * (n + 1)];
+        for (&v, b) in vs.iter().zip(bv.chunks_exact_mut(n + 1)) {
+            super::basis_into(n, v, b);
+        }
+        Self { n, bu, bv }
+    }
+
+    /// The row-major net `c` of the grid's degrees at every grid point,
+    /// into `out` (row-major: `out[a * |vs| + b]` = p(us\[a\], vs\[b\])).
+    ///
+    /// # Panics
+    /// If `out` is shorter than the grid.
+    pub fn eval(&self, c: &[f64], out: &mut [f64]) {
+        let nv = self.n + 1;
+        let m1 = c.len() / nv;
+        let count_v = self.bv.len() / nv;
+        let mut row: Coeffs = smallvec::smallvec![0.0; nv];
+        for (bu, out_row) in self.bu.chunks_exact(m1).zip(out.chunks_mut(count_v)) {
+            row.iter_mut().for_each(|x| *x = 0.0);
+            for (ci, b) in c.chunks_exact(nv).zip(bu) {
+                for (x, c) in row.iter_mut().zip(ci) {
+                    *x += b * c;
+                }
+            }
+            for (o, bj) in out_row.iter_mut().zip(self.bv.chunks_exact(nv)) {
+                *o = row.iter().zip(bj).map(|(x, y)| x * y).sum();
+            }
+        }
     }
 }
 

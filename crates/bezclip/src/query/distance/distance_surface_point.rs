@@ -20,7 +20,7 @@
 //! With D = |Y|² / W² (Y = X - Q·W) and F_ρ = |Y|² - ρ²·W² (equation 11 of
 //! the paper: the sphere of radius ρ about Q):
 //!
-//! 1. **Seeds.** D on a 5 × 5 grid (basis tables, [`Bernstein2::eval_grid`])
+//! 1. **Seeds.** D on a 5 × 5 grid (one basis table, [`TensorGrid`])
 //!    and a few box-constrained Gauss-Newton steps from the best grid point
 //!    give the best so far before any net is formed (`seed_distance`).
 //! 2. **Screening** (`screen`): a quadtree of depth `SCREEN_DEPTH` over
@@ -72,7 +72,7 @@
 //!
 //! Exact to the tolerance: parameters to tol / |S_u|max, tol / |S_v|max.
 
-use crate::bernstein::bivariate::{ratio_bounds, Bernstein2, TensorJet};
+use crate::bernstein::bivariate::{ratio_bounds, Bernstein2, TensorGrid, TensorJet};
 use crate::clip::bivariate::{ParamBox, Vanishing, Verdict};
 use crate::math::{self, Vec3};
 use crate::query::distance::distance_curve_point::{closest_on_curve, result_from_gap};
@@ -561,12 +561,22 @@ const SEED_STEPS: usize = 4;
 fn seed_distance(bez: &RationalBezierSurface, q: &Vec3) -> (f64, (f64, f64)) {
     let ts: [f64; SEED_GRID] = std::array::from_fn(|i| i as f64 / (SEED_GRID - 1) as f64);
     let mut vals = [[0.0; SEED_GRID * SEED_GRID]; 4];
-    for (c, x) in bez.numerators().iter().enumerate() {
-        x.eval_grid(&ts, &ts, &mut vals[c]);
+    let x = bez.numerators();
+    let (m, n) = (x[0].degree_u(), x[0].degree_v());
+    // One basis table for the nets of the patch's degrees.
+    let grid = TensorGrid::new(m, n, &ts, &ts);
+    for (c, x) in x.iter().enumerate() {
+        if (x.degree_u(), x.degree_v()) == (m, n) {
+            grid.eval(x.coeffs(), &mut vals[c]);
+        } else {
+            x.eval_grid(&ts, &ts, &mut vals[c]);
+        }
     }
     let w = bez.weight();
     if w.degree_u() == 0 && w.degree_v() == 0 {
         vals[3] = [w.coeffs()[0]; SEED_GRID * SEED_GRID];
+    } else if (w.degree_u(), w.degree_v()) == (m, n) {
+        grid.eval(w.coeffs(), &mut vals[3]);
     } else {
         w.eval_grid(&ts, &ts, &mut vals[3]);
     }
