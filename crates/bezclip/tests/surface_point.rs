@@ -557,12 +557,22 @@ fn check_against_reference(p: &RefPatch, q: &V3, label: &str, where_: &mut [usiz
     let (want, ru, rv) = reference_min(p, q);
     let on_side = |t: f64| t == 0.0 || t == 1.0;
     where_[on_side(ru) as usize + on_side(rv) as usize] += 1;
-    if (d - want).abs() > 1e-6 * size && !(want <= tol && d == 0.0) {
-        return Err(format!("{label}: distance {d} vs reference {want} at ({ru}, {rv}); kernel at {param:?}"));
-    }
     let on = p.eval(param[0], param[1]);
     if dist(&on, &point) > 1e-9 * size {
         return Err(format!("{label}: point {point:?} is not S{param:?} = {on:?}"));
+    }
+    // A kernel distance below the reference's, at a point that the
+    // reference's own evaluation puts on the patch at that distance and
+    // from which the reference's descent stays at that distance, is a
+    // minimum the sampled reference missed (with weights near 1e-2 and 1e2
+    // a grid can step over a narrow basin): the reference is then an upper
+    // bound only. Any other difference is a failure.
+    let reference_missed = d < want - 1e-6 * size && (dist(&on, q) - d).abs() <= 2.0 * tol && {
+        let (_, _, d2) = descend(p, q, param[0], param[1]);
+        (d2.max(0.0).sqrt() - d).abs() <= 1e-6 * size
+    };
+    if (d - want).abs() > 1e-6 * size && !(want <= tol && d == 0.0) && !reference_missed {
+        return Err(format!("{label}: distance {d} vs reference {want} at ({ru}, {rv}); kernel at {param:?}"));
     }
     if d > 0.0 && (dist(&point, q) - d).abs() > 2.0 * tol {
         return Err(format!("{label}: |point - q| = {} but distance {d}", dist(&point, q)));
@@ -591,6 +601,31 @@ fn random_rational_patches_match_the_reference() {
     }
     println!("{cases} cases; minima interior, on edges, at corners: {where_:?}");
     assert!(where_.iter().all(|&k| k >= 50), "too few of one kind: {where_:?}");
+    assert!(failures.is_empty(), "{} of {cases} differ:\n{}", failures.len(), failures.join("\n"));
+}
+
+/// Degree 5 in u or v (with 1 to 5 in the other), rational with weights in
+/// [1e-2, 1e2] or polynomial: the nets of D are of degree 10 there, rows of
+/// 11 values that the toolkit handles at any length (not the unrolled
+/// lengths of bicubics), against the same dense reference.
+#[test]
+fn random_degree_five_patches_match_the_reference() {
+    let mut rng = ChaCha8Rng::seed_from_u64(0x5EED_0005);
+    let mut failures = Vec::new();
+    let mut where_ = [0usize; 3];
+    let mut cases = 0;
+    for case in 0..120 {
+        let k = 1 + case % 5;
+        let (m, n) = if case % 2 == 0 { (5, k) } else { (k, 5) };
+        let p = random_patch(&mut rng, m, n, case % 4 != 0);
+        let q = random_query(&mut rng, &p, case);
+        cases += 1;
+        if let Err(e) = check_against_reference(&p, &q, &format!("case {case} ({m},{n})"), &mut where_) {
+            failures.push(e);
+        }
+    }
+    println!("{cases} cases; minima interior, on edges, at corners: {where_:?}");
+    assert!(where_.iter().all(|&k| k >= 10), "too few of one kind: {where_:?}");
     assert!(failures.is_empty(), "{} of {cases} differ:\n{}", failures.len(), failures.join("\n"));
 }
 
