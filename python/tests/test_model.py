@@ -122,7 +122,8 @@ def test_bad_models():
 
 
 def test_the_gil_is_released_during_a_batch(teapot, gil_probe):
-    pts, *_ = bezclip.noisy_points(teapot.faces, 6000, sigma=0.05, seed=11)
+    # Enough points for a batch of well over 50 ms (about 0.25 s here).
+    pts, *_ = bezclip.noisy_points(teapot.faces, 20000, sigma=0.05, seed=11)
     gil_probe(lambda: teapot.closest_points(pts, threads=1))
 
 
