@@ -369,11 +369,12 @@ impl Bounds {
     ///
     /// Such a stationary point x is the cell's unique minimizer of D (see
     /// [`Bounds::convex`]), so D(x) <= D(y) = ρ_y²; with F = F_ρy convex,
-    /// 0 >= F(x) >= F(y) + ∇F(y)·(x - y). Where y sits on a face and ∇F(y)
-    /// points out through it (g = |∂F/∂u| > 0 there), that face's term is
-    /// g times x's distance from the face, and the other term is at least
-    /// -|∂F/∂v|·(cell width) (or 0 when y is on a v face too, its
-    /// derivative pointing out): so x lies within
+    /// 0 >= F(x) >= F(y) + ∇F(y)·(x - y). Where y sits on a face and F
+    /// decreases out through it (∂F/∂u > 0 on the face u = u0, < 0 on
+    /// u = u1; g = |∂F/∂u|), that face's term is g times x's distance from
+    /// the face, and the other term is at least -|∂F/∂v|·(cell width) (or
+    /// 0 when y is on a v face too, F decreasing out through that one as
+    /// well): so x lies within
     /// (F(y)'s and the gradient's error + that term) / g of the face, where
     /// the neighbouring cell's Newton (which accepts points within `ptol`
     /// of its cell) or the patch edge's curve solve meets it.
@@ -386,7 +387,8 @@ impl Bounds {
         }
         let [f, fu, fv, ..] = self.f_rho(rho2, u, v);
         let e = self.value_error(rho2);
-        // (pointing out through a face of the cell, |derivative|, width)
+        // Per direction: (y on a face with F decreasing out through it,
+        // |derivative|, cell width, parameter tolerance).
         let out = |x: f64, [lo, hi]: [f64; 2], g: f64| (x == lo && g > 0.0) || (x == hi && g < 0.0);
         let dirs = [(out(u, cell.u, fu), fu.abs(), cell.width_u(), ptol[0]), (out(v, cell.v, fv), fv.abs(), cell.width_v(), ptol[1])];
         let slack: f64 = dirs.iter().filter(|d| !d.0).map(|d| d.1 * d.2).sum::<f64>() + e - f;
