@@ -514,12 +514,13 @@ impl Bernstein2 {
     pub fn split_u_into(&self, t: f64, left: &mut Bernstein2, right: &mut Bernstein2) {
         right.assign(self);
         left.assign(self);
-        // Row lengths of bicubic nets and their squares, at fixed lengths
-        // (unrolled row operations); any other length the same way.
+        // The row lengths of bicubic nets and their squares as constants
+        // (the inlined loops unrolled); any other length the same way.
+        let (r, l) = (&mut right.coeffs, &mut left.coeffs);
         match self.degree_v + 1 {
-            4 => split_rows_fixed::<4>(&mut right.coeffs, &mut left.coeffs, t),
-            7 => split_rows_fixed::<7>(&mut right.coeffs, &mut left.coeffs, t),
-            nv => split_rows(&mut right.coeffs, &mut left.coeffs, nv, t),
+            4 => split_rows(r, l, 4, t),
+            7 => split_rows(r, l, 7, t),
+            nv => split_rows(r, l, nv, t),
         }
     }
 
@@ -544,15 +545,8 @@ impl Bernstein2 {
     pub fn split_v_into(&self, t: f64, left: &mut Bernstein2, right: &mut Bernstein2) {
         right.assign(self);
         left.assign(self);
-        match self.degree_v + 1 {
-            4 => split_within_rows_fixed::<4>(&mut right.coeffs, &mut left.coeffs, t),
-            7 => split_within_rows_fixed::<7>(&mut right.coeffs, &mut left.coeffs, t),
-            nv => {
-                for (r, l) in right.coeffs.chunks_exact_mut(nv).zip(left.coeffs.chunks_exact_mut(nv)) {
-                    super::split_in_place(r, t, l);
-                }
-            }
-        }
+        let (r, l) = (&mut right.coeffs, &mut left.coeffs);
+        split_within_rows(r, l, self.degree_v + 1, t);
     }
 
     /// p at every point of the grid `us` × `vs`, into `out` (row-major,
@@ -589,14 +583,16 @@ impl Bernstein2 {
 /// De Casteljau at t on a polynomial whose Bernstein "coefficients" are
 /// the rows of `right` (rows of `len` values; a copy of the net): `right`
 /// becomes the part on \[t, 1\] and rows 1.. of `left` (a copy of the
-/// net too, so its row 0 is already right) the part on \[0, t\].
+/// net too, so its row 0 is already right) the part on \[0, t\]. Inlined,
+/// so that a constant `len` unrolls the row operations.
+#[inline(always)]
 fn split_rows(right: &mut [f64], left: &mut [f64], len: usize, t: f64) {
     let m = right.len() / len - 1;
     let s = 1.0 - t;
     for level in 1..=m {
         for k in 0..=(m - level) {
             let (head, tail) = right.split_at_mut((k + 1) * len);
-            for (x, y) in head[k * len..].iter_mut().zip(&tail[..len]) {
+            for (x, y) in head[k * len..(k + 1) * len].iter_mut().zip(&tail[..len]) {
                 *x = s * *x + t * y;
             }
         }
@@ -604,37 +600,21 @@ fn split_rows(right: &mut [f64], left: &mut [f64], len: usize, t: f64) {
     }
 }
 
-/// [`split_rows`] for rows of a fixed length L (the row operations
-/// unrolled).
-fn split_rows_fixed<const L: usize>(right: &mut [f64], left: &mut [f64], t: f64) {
-    let m = right.len() / L - 1;
-    let s = 1.0 - t;
-    for level in 1..=m {
-        for k in 0..=(m - level) {
-            let (head, tail) = right.split_at_mut((k + 1) * L);
-            let x: &mut [f64; L] = (&mut head[k * L..]).try_into().expect("a row");
-            let y: &[f64; L] = tail[..L].try_into().expect("a row");
-            for j in 0..L {
-                x[j] = s * x[j] + t * y[j];
-            }
+/// [`super::split_in_place`] at t on each row of `right` (rows of `len`
+/// values, the v direction of a row-major net), the left parts into
+/// `left`'s rows; rows of 4 and 7 values as arrays of that length (the
+/// inlined univariate loops unrolled).
+fn split_within_rows(right: &mut [f64], left: &mut [f64], len: usize, t: f64) {
+    fn fixed<const L: usize>(right: &mut [f64], left: &mut [f64], t: f64) {
+        for (r, l) in right.chunks_exact_mut(L).zip(left.chunks_exact_mut(L)) {
+            let (r, l): (&mut [f64; L], &mut [f64; L]) = (r.try_into().expect("a row"), l.try_into().expect("a row"));
+            super::split_in_place(r, t, l);
         }
-        left[level * L..(level + 1) * L].copy_from_slice(&right[..L]);
     }
-}
-
-/// De Casteljau at t within each row of fixed length L (the v direction
-/// of a row-major net): `right`'s rows become the parts on \[t, 1\],
-/// `left`'s (copies of the rows) those on \[0, t\].
-fn split_within_rows_fixed<const L: usize>(right: &mut [f64], left: &mut [f64], t: f64) {
-    let s = 1.0 - t;
-    for (r, l) in right.chunks_exact_mut(L).zip(left.chunks_exact_mut(L)) {
-        let r: &mut [f64; L] = r.try_into().expect("a row");
-        for level in 1..L {
-            for k in 0..L - level {
-                r[k] = s * r[k] + t * r[k + 1];
-            }
-            l[level] = r[0];
-        }
+    match len {
+        4 => fixed::<4>(right, left, t),
+        7 => fixed::<7>(right, left, t),
+        _ => right.chunks_exact_mut(len).zip(left.chunks_exact_mut(len)).for_each(|(r, l)| super::split_in_place(r, t, l)),
     }
 }
 
@@ -643,15 +623,19 @@ fn split_within_rows_fixed<const L: usize>(right: &mut [f64], left: &mut [f64], 
 /// [`super::restrict_in_place`] with each scalar operation done on a whole
 /// row.
 fn restrict_rows(c: &mut [f64], len: usize, a: f64, b: f64) {
+    // The row lengths of bicubic nets and their squares as constants (the
+    // inlined loops unrolled); any other length the same way.
     match len {
-        4 => restrict_rows_fixed::<4>(c, a, b),
-        7 => restrict_rows_fixed::<7>(c, a, b),
-        _ => restrict_rows_any(c, len, a, b),
+        4 => restrict_rows_of(c, 4, a, b),
+        7 => restrict_rows_of(c, 7, a, b),
+        _ => restrict_rows_of(c, len, a, b),
     }
 }
 
-/// [`restrict_rows`] for any row length.
-fn restrict_rows_any(c: &mut [f64], len: usize, a: f64, b: f64) {
+/// The steps of [`restrict_rows`]. Inlined, so that a constant `len`
+/// unrolls the row operations.
+#[inline(always)]
+fn restrict_rows_of(c: &mut [f64], len: usize, a: f64, b: f64) {
     let n = c.len() / len - 1;
     if b < 1.0 {
         // Keep [0, b]: level r replaces row k (k >= r, highest first) by
@@ -660,7 +644,7 @@ fn restrict_rows_any(c: &mut [f64], len: usize, a: f64, b: f64) {
         for r in 1..=n {
             for k in (r..=n).rev() {
                 let (head, tail) = c.split_at_mut(k * len);
-                let prev = &head[(k - 1) * len..];
+                let prev = &head[(k - 1) * len..k * len];
                 for (x, p) in tail[..len].iter_mut().zip(prev) {
                     *x = s * p + b * *x;
                 }
@@ -675,7 +659,7 @@ fn restrict_rows_any(c: &mut [f64], len: usize, a: f64, b: f64) {
             for k in 0..m {
                 let (head, tail) = c.split_at_mut((k + 1) * len);
                 let next = &tail[..len];
-                for (x, q) in head[k * len..].iter_mut().zip(next) {
+                for (x, q) in head[k * len..(k + 1) * len].iter_mut().zip(next) {
                     *x = s * *x + t * q;
                 }
             }
@@ -683,69 +667,21 @@ fn restrict_rows_any(c: &mut [f64], len: usize, a: f64, b: f64) {
     }
 }
 
-/// [`restrict_rows`] for rows of a fixed length L (the row operations
-/// unrolled): the same steps.
-fn restrict_rows_fixed<const L: usize>(c: &mut [f64], a: f64, b: f64) {
-    let n = c.len() / L - 1;
-    // x = s·x + t·y on whole rows.
-    let step = |x: &mut [f64], y: &[f64], s: f64, t: f64| {
-        let x: &mut [f64; L] = x.try_into().expect("a row");
-        let y: &[f64; L] = y.try_into().expect("a row");
-        for j in 0..L {
-            x[j] = s * x[j] + t * y[j];
-        }
-    };
-    if b < 1.0 {
-        let s = 1.0 - b;
-        for r in 1..=n {
-            for k in (r..=n).rev() {
-                let (head, tail) = c.split_at_mut(k * L);
-                step(&mut tail[..L], &head[(k - 1) * L..], b, s);
-            }
-        }
-    }
-    if a > 0.0 {
-        let t = a / b;
-        let s = 1.0 - t;
-        for m in (1..=n).rev() {
-            for k in 0..m {
-                let (head, tail) = c.split_at_mut((k + 1) * L);
-                step(&mut head[k * L..], &tail[..L], s, t);
-            }
-        }
-    }
-}
-
 /// Restricts each row of `c` (rows of `len` values, each a univariate
 /// polynomial in v) to \[a, b\] ⊆ \[0, 1\], in place
-/// ([`super::restrict_in_place`]; rows of 4 and 7 values at fixed length).
+/// ([`super::restrict_in_place`]; rows of 4 and 7 values as arrays of that
+/// length, the inlined univariate loops unrolled).
 fn restrict_within_rows(c: &mut [f64], len: usize, a: f64, b: f64) {
+    fn fixed<const L: usize>(c: &mut [f64], a: f64, b: f64) {
+        for r in c.chunks_exact_mut(L) {
+            let r: &mut [f64; L] = r.try_into().expect("a row");
+            super::restrict_in_place(r, a, b);
+        }
+    }
     match len {
-        4 => c.chunks_exact_mut(4).for_each(|r| restrict_row_fixed::<4>(r.try_into().expect("a row"), a, b)),
-        7 => c.chunks_exact_mut(7).for_each(|r| restrict_row_fixed::<7>(r.try_into().expect("a row"), a, b)),
+        4 => fixed::<4>(c, a, b),
+        7 => fixed::<7>(c, a, b),
         _ => c.chunks_exact_mut(len).for_each(|r| super::restrict_in_place(r, a, b)),
-    }
-}
-
-/// [`super::restrict_in_place`] on L coefficients (the same steps,
-/// unrolled).
-fn restrict_row_fixed<const L: usize>(c: &mut [f64; L], a: f64, b: f64) {
-    if b < 1.0 {
-        let s = 1.0 - b;
-        for r in 1..L {
-            for k in (r..L).rev() {
-                c[k] = s * c[k - 1] + b * c[k];
-            }
-        }
-    }
-    if a > 0.0 {
-        let t = a / b;
-        let s = 1.0 - t;
-        for m in (1..L).rev() {
-            for k in 0..m {
-                c[k] = s * c[k] + t * c[k + 1];
-            }
-        }
     }
 }
 
@@ -1130,7 +1066,8 @@ mod tests {
     /// net and with a constant; the `_into` splits equal the plain ones.
     #[test]
     fn combined_partial_sign_matches_sampled_partials() {
-        // c = u³ + v - 2uv²-ish nets: p rising in u everywhere, q mixed.
+        // p rises from row to row (its u-differences are all positive); q's
+        // differences take both signs in both directions.
         let p = Bernstein2::new(2, 2, vec![0.0, 0.1, 0.2, 1.0, 1.2, 1.1, 2.5, 2.4, 2.6]);
         let q = Bernstein2::new(2, 2, vec![0.0, 1.0, 0.0, 0.5, -1.0, 0.5, 0.0, 1.0, 0.0]);
         let one = Bernstein2::constant(3.0, 0, 0);

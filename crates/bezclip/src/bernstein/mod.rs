@@ -440,6 +440,7 @@ fn horner_value(c: &[f64], t: f64) -> f64 {
 ///
 /// # Panics
 /// If the lengths differ.
+#[inline]
 pub fn split_in_place(c: &mut [f64], s: f64, left: &mut [f64]) {
     assert_eq!(c.len(), left.len(), "split_in_place needs equal lengths");
     let n = c.len() - 1;
@@ -470,32 +471,32 @@ pub fn coeff_bounds(c: &[f64]) -> (f64, f64) {
 }
 
 /// Restrict coefficients on \[0, 1\] to \[a, b\] (0 <= a < b <= 1), in place.
+#[inline]
 pub fn restrict_in_place(c: &mut [f64], a: f64, b: f64) {
     let n = c.len() - 1;
     if n == 0 {
         return;
     }
     // Keep [0, b], the left part of a split at b: level r replaces c[k]
-    // (k >= r) by s·c[k-1] + b·c[k] with the values of level r - 1, carried
-    // in `prev`; afterwards c[k] is left coefficient k.
+    // (k >= r, highest first, so c[k-1] is still of level r - 1) by
+    // s·c[k-1] + b·c[k]; afterwards c[k] is left coefficient k.
     if b < 1.0 {
         let s = 1.0 - b;
         for r in 1..n + 1 {
-            let row = &mut c[r - 1..];
-            let mut prev = row[0];
-            for x in row[1..].iter_mut() {
-                let cur = *x;
-                *x = s * prev + b * cur;
-                prev = cur;
+            for k in (r..n + 1).rev() {
+                c[k] = s * c[k - 1] + b * c[k];
             }
         }
     }
-    // Now c is p on [0, b]; keep [a/b, 1] of it (the right part of a split).
+    // Now c is p on [0, b]; keep [a/b, 1] of it (the right part of a split):
+    // level m replaces c[k] (k < m, lowest first) by s·c[k] + t·c[k+1].
     if a > 0.0 {
         let t = a / b;
         let s = 1.0 - t;
         for m in (1..n + 1).rev() {
-            de_casteljau_step(&mut c[..m + 1], s, t);
+            for k in 0..m {
+                c[k] = s * c[k] + t * c[k + 1];
+            }
         }
     }
 }

@@ -68,13 +68,7 @@ pub(crate) fn patch_edges(patch: &RationalBezierSurface) -> [PatchEdge; 4] {
 
 /// Edge `e` of [`patch_edges`] alone (0: u = 0, 1: u = 1, 2: v = 0, 3: v = 1).
 pub(crate) fn patch_edge(patch: &RationalBezierSurface, e: usize) -> PatchEdge {
-    let curve = match e {
-        0 => patch.iso_u(0.0),
-        1 => patch.iso_u(1.0),
-        2 => patch.iso_v(0.0),
-        _ => patch.iso_v(1.0),
-    };
-    (Curve::from_bezier(curve), edge_map(e))
+    (Curve::from_bezier(patch.edge(e)), edge_map(e))
 }
 
 /// The map from edge `e`'s curve parameter to the patch's local (s, t), in

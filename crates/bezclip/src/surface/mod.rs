@@ -163,6 +163,21 @@ impl RationalBezierSurface {
         Self { x: [self.x[0].restrict(u0, u1, v0, v1), self.x[1].restrict(u0, u1, v0, v1), self.x[2].restrict(u0, u1, v0, v1)], w }
     }
 
+    /// Edge `e` as a curve: 0 is u = 0 and 1 is u = 1 (curves in v), 2 is
+    /// v = 0 and 3 is v = 1 (curves in u); the order every edge loop uses.
+    ///
+    /// # Panics
+    /// If e > 3.
+    pub fn edge(&self, e: usize) -> RationalBezierCurve {
+        match e {
+            0 => self.iso_u(0.0),
+            1 => self.iso_u(1.0),
+            2 => self.iso_v(0.0),
+            3 => self.iso_v(1.0),
+            _ => panic!("a patch has edges 0 to 3, not {e}"),
+        }
+    }
+
     /// The iso-parameter curve u = const, as a rational Bézier curve in v.
     pub fn iso_u(&self, u: f64) -> RationalBezierCurve {
         let x = [self.x[0].at_u(u), self.x[1].at_u(u), self.x[2].at_u(u)];
@@ -290,11 +305,10 @@ impl Surface {
         })
     }
 
-    /// Patch k's edges as curves: u = 0 and u = 1 (curves in v), v = 0 and
-    /// v = 1 (curves in u), formed on the patch's first use and kept with
-    /// the polynomials a curve query derives from them once (its hodograph
-    /// and tangency products), so that edge solves against many points
-    /// form them once.
+    /// Patch k's edges as curves ([`RationalBezierSurface::edge`]), formed
+    /// on the patch's first use and kept with the polynomials a curve query
+    /// derives from them once (its hodograph and tangency products), so
+    /// that edge solves against many points form them once.
     ///
     /// # Panics
     /// If k is not a patch index.
@@ -302,7 +316,7 @@ impl Surface {
         let cells = self.edge_curves.get_or_init(|| (0..self.patches.len()).map(|_| std::sync::OnceLock::new()).collect());
         cells[k].get_or_init(|| {
             let b = &self.patches[k].bezier;
-            [b.iso_u(0.0), b.iso_u(1.0), b.iso_v(0.0), b.iso_v(1.0)].map(crate::curve::Curve::from_bezier)
+            std::array::from_fn(|e| crate::curve::Curve::from_bezier(b.edge(e)))
         })
     }
 

@@ -35,13 +35,14 @@
 //! inside is reported as the loop and the edge's touching is absorbed.
 
 use crate::bernstein::bivariate::Bernstein2;
-use crate::curve::{Curve, RationalBezierCurve};
+use crate::curve::RationalBezierCurve;
 use crate::math::{self, Vec3};
 use crate::query::distance::distance_surface_point::no_patches;
 use crate::query::extrema::extrema_surface_plane::signed_numerator2;
 use crate::query::intersection::intersection_curve_plane::intersection_curve_plane;
 use crate::query::intersection::intersection_curve_surface::curve_patch_roots;
 use crate::query::intersection::intersection_surface_plane::PlaneField;
+use crate::query::surface_roots::patch_edges;
 use crate::query::surface_tracing::{merge_radius_for, trace_surface, Prefilter};
 use crate::query::touches::touches_surface_mesh::{patches_near_triangle, triangle_sphere};
 use crate::query::touches::touches_surface_sphere::patch_may_touch_sphere;
@@ -54,9 +55,6 @@ use crate::surface::{RationalBezierSurface, Surface, SurfacePatch};
 /// side (at most 85 sign tests), enough to shrink the traced part to about
 /// the triangle's size on a patch several times larger.
 pub const CLIP_DEPTH: usize = 3;
-
-/// Local (s, t) on a patch of an edge curve's parameter.
-type EdgeMap = Box<dyn Fn(f64) -> (f64, f64)>;
 
 /// An end of a cut: surface parameters and the point.
 #[derive(Clone, Copy, Debug)]
@@ -99,13 +97,7 @@ fn cut_ends(v: &[Vec3; 3], patch: &SurfacePatch, opts: &QueryOptions, stats: &mu
     let normal = math::cross(&math::sub(&v[1], &v[0]), &math::sub(&v[2], &v[0]));
     if math::norm(&normal) > 0.0 {
         let plane = Plane { origin: v[0], normal };
-        let edges: [(Curve, EdgeMap); 4] = [
-            (Curve::from_bezier(bez.iso_u(0.0)), Box::new(|t| (0.0, t))),
-            (Curve::from_bezier(bez.iso_u(1.0)), Box::new(|t| (1.0, t))),
-            (Curve::from_bezier(bez.iso_v(0.0)), Box::new(|t| (t, 0.0))),
-            (Curve::from_bezier(bez.iso_v(1.0)), Box::new(|t| (t, 1.0))),
-        ];
-        for (curve, map) in edges {
+        for (curve, map) in patch_edges(bez) {
             for p in intersection_curve_plane(&curve, &plane, opts, stats)?.points {
                 if in_triangle(&p.point, v, tol) {
                     patch_edge = true;
