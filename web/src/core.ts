@@ -40,26 +40,61 @@ export function loadCore(): Promise<void> {
 
 const text = (doc: Doc) => JSON.stringify(doc);
 
-let worker: Worker | null = null;
-let nextId = 0;
-const waiting = new Map<number, { ok: (r: { rgb: Uint8Array; ms: number }) => void; fail: (e: Error) => void }>();
+/** One share's answer from a worker. */
+type Share = { rgb: Uint8Array; ms: number; band: number };
 
-/** The core's `render` in a Web Worker (its own instance of the same module): the RGB bytes and the time it took there. */
-function renderInWorker(doc: Doc): Promise<{ rgb: Uint8Array; ms: number }> {
-  if (!worker) {
-    worker = new Worker(new URL('./render_worker.ts', import.meta.url), { type: 'module' });
-    worker.onmessage = (e: MessageEvent<{ id: number; rgb?: Uint8Array; ms?: number; error?: string }>) => {
-      const w = waiting.get(e.data.id);
-      waiting.delete(e.data.id);
-      if (e.data.error !== undefined) w?.fail(new Error(e.data.error));
-      else w?.ok({ rgb: e.data.rgb!, ms: e.data.ms! });
-    };
+/** Workers of the ray-tracing pool, one per core (at most 8), created on first use. */
+const workers: Worker[] = [];
+let nextId = 0;
+const waiting = new Map<number, { ok: (r: Share) => void; fail: (e: Error) => void }>();
+
+function pool(): Worker[] {
+  if (workers.length === 0) {
+    const n = Math.max(1, Math.min(8, navigator.hardwareConcurrency || 2));
+    for (let k = 0; k < n; k++) {
+      const w = new Worker(new URL('./render_worker.ts', import.meta.url), { type: 'module' });
+      w.onmessage = (e: MessageEvent<{ id: number; rgb?: Uint8Array; ms?: number; band?: number; error?: string }>) => {
+        const job = waiting.get(e.data.id);
+        waiting.delete(e.data.id);
+        if (e.data.error !== undefined) job?.fail(new Error(e.data.error));
+        else job?.ok({ rgb: e.data.rgb!, ms: e.data.ms!, band: e.data.band! });
+      };
+      workers.push(w);
+    }
   }
-  const id = nextId++;
-  return new Promise((ok, fail) => {
-    waiting.set(id, { ok, fail });
-    worker!.postMessage({ id, text: text(doc) });
-  });
+  return workers;
+}
+
+/**
+ * The core's `render` off the page's thread, shared by the pool's workers
+ * (each draws the bands of rows `part` modulo `parts`, `render_share`),
+ * put together row by row: the RGB bytes, the wall time from sending to
+ * the last share (`ms`), the pool's size.
+ */
+async function renderInWorkers(doc: Doc): Promise<{ rgb: Uint8Array; ms: number; workers: number }> {
+  const ws = pool();
+  const body = text(doc);
+  const t0 = performance.now();
+  const shares = await Promise.all(
+    ws.map(
+      (w, part) =>
+        new Promise<Share>((ok, fail) => {
+          const id = nextId++;
+          waiting.set(id, { ok, fail });
+          w.postMessage({ id, text: body, part, parts: ws.length });
+        }),
+    ),
+  );
+  const ms = performance.now() - t0;
+  const cam = doc.camera as { width?: number };
+  const rowBytes = 3 * (cam.width ?? 640);
+  const rgb = shares[0].rgb;
+  const rows = rgb.length / rowBytes;
+  for (let j = 0; j < rows; j++) {
+    const part = Math.floor(j / shares[0].band) % ws.length;
+    if (part !== 0) rgb.set(shares[part].rgb.subarray(j * rowBytes, (j + 1) * rowBytes), j * rowBytes);
+  }
+  return { rgb, ms, workers: ws.length };
 }
 
 export const core = {
@@ -84,7 +119,7 @@ export const core = {
   /** The core's ray-traced picture of a scene with a `camera` (RGB bytes, rows from the top). */
   render: (doc: Doc): Uint8Array => wasm.render(text(doc)),
   /** The same, off the page's thread. */
-  renderAsync: renderInWorker,
+  renderAsync: renderInWorkers,
   clipTrace: (doc: Doc, curve: string, sphere: string, samples: number): Trace =>
     JSON.parse(wasm.clip_trace(text(doc), curve, sphere, samples)),
 };

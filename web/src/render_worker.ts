@@ -1,19 +1,20 @@
 // A Web Worker with its own instance of the core (the same bundled wasm
-// module): figure 8's full-size ray tracing runs here, so the page stays
-// responsive while the core draws the picture (about a second at 512²).
+// module): it ray traces its share of figure 8's picture (`render_share`:
+// bands of rows), so that the page stays responsive and the workers of the
+// pool draw one picture together, one per core.
 import init, * as wasm from './wasm/bezclip_wasm.js';
 import wasmUrl from './wasm/bezclip_wasm_bg.wasm?url';
 
 const ready = init({ module_or_path: wasmUrl });
 
-self.onmessage = async (e: MessageEvent<{ id: number; text: string }>) => {
+self.onmessage = async (e: MessageEvent<{ id: number; text: string; part: number; parts: number }>) => {
   await ready;
-  const { id, text } = e.data;
+  const { id, text, part, parts } = e.data;
   try {
     const t0 = performance.now();
-    const rgb = wasm.render(text);
+    const rgb = wasm.render_share(text, part, parts);
     const ms = performance.now() - t0;
-    (self as unknown as Worker).postMessage({ id, rgb, ms }, [rgb.buffer]);
+    (self as unknown as Worker).postMessage({ id, rgb, ms, band: wasm.render_band_rows() }, [rgb.buffer]);
   } catch (err) {
     (self as unknown as Worker).postMessage({ id, error: String((err as Error).message ?? err) });
   }

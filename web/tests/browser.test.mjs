@@ -194,7 +194,7 @@ async function checkPicture(page, id, shot) {
     if (id === 'teapot') assert.ok(shot.count(tan) > 8000, `${id}: teapot not drawn`);
   }
   if (id === 'fig8-metaballs') {
-    await page.waitForFunction(() => window.playground.view().state().raytraced.side === 512 && window.playground.view().state().raytraced.current);
+    await page.waitForFunction(() => { const r = window.playground.view().state().raytraced; return r.side === 512 && r.current && r.overlays; });
     // The core's picture: the blob colour (its first palette colour) at each ball center, marching cubes beside it.
     const rt = await screenshot(page, `${id}-raytraced`, '#raytraced');
     const left = await screenshot(page, `${id}-marching-cubes`, 'canvas:not(#raytraced)');
@@ -405,23 +405,37 @@ test('figure 9: the falling ball is played to the contact the core predicts, and
   await context.close();
 });
 
-test('figure 8: a quick picture while dragging, the full ray-traced one when the drag ends', async () => {
+test('figure 8: 512 x 512 pictures of the shapes while dragging, with the answers once the scene holds still', async () => {
   const { page, context, errors } = await open('fig8-metaballs');
-  await page.waitForFunction(() => window.playground.view().state().raytraced.side === 512 && window.playground.view().state().raytraced.current);
+  await page.waitForFunction(() => { const r = window.playground.view().state().raytraced; return r.side === 512 && r.current && r.overlays; });
+  const before = await page.evaluate(() => window.playground.view().state().raytraced);
+  assert.ok(before.workers >= 1, 'the pool has workers');
   const h = (await page.evaluate(() => window.playground.view().handleScreen())).find((x) => x.name === 'blobs.balls[0].center');
   await page.mouse.move(h.x, h.y);
   await page.mouse.down();
   for (let k = 1; k <= 4; k++) await page.mouse.move(h.x - 6 * k, h.y + 2 * k);
+  // The newest scene is drawn while the button is still down: shapes first (no answers drawn).
+  await page.waitForFunction(() => window.playground.view().state().raytraced.current, undefined, { timeout: 30000 });
   const during = await page.evaluate(() => window.playground.view().state().raytraced);
-  assert.equal(during.side, 96, 'the drag preview');
-  assert.ok(during.current, 'the preview shows the dragged scene');
+  assert.equal(during.side, 512, 'full-size pictures while dragging');
+  assert.ok(during.shapeFrames > before.shapeFrames, 'pictures of the shapes were drawn during the drag');
   await page.mouse.up();
-  await page.waitForFunction(() => window.playground.view().state().raytraced.side === 512 && window.playground.view().state().raytraced.current, undefined, { timeout: 30000 });
-  // The full picture is the core's render of the new scene: the moved ball is drawn where it now is.
+  await page.waitForFunction(() => { const r = window.playground.view().state().raytraced; return r.side === 512 && r.current && r.overlays; }, undefined, { timeout: 30000 });
+  // The picture is the core's render of the new scene: the moved ball is drawn where it now is.
   const scene = await page.evaluate(() => window.playground.view().scene());
   const rt = await screenshot(page, 'fig8-raytraced-after-drag', '#raytraced');
   const at = await pixelOf(page, scene.shapes.blobs.balls[0].center, 'canvas:not(#raytraced)');
   assert.ok(rt.around(at.x, at.y, 6, (r, g, b) => r > 90 && r > b + 40 && g > b + 10) > 20, `no metaball at ${JSON.stringify(at)}`);
+  assert.ok(rt.count(RED) > 30, 'no intersection curve drawn by the core after the drag');
+  // The workers' shares put together are the core's whole picture of the scene (one module, one thread).
+  const same = await page.evaluate(async () => {
+    const v = window.playground.view();
+    const doc = { ...v.scene(), camera: { ...v.scene().camera, width: 512, height: 512 } };
+    const whole = window.playground.core.render(doc);
+    const { rgb } = await window.playground.core.renderAsync(doc);
+    return whole.length === rgb.length && whole.every((x, i) => x === rgb[i]);
+  });
+  assert.ok(same, 'the pool\'s picture differs from the core\'s render');
   assertClose(strip(await shown(page)), strip(native(scene)), 1e-9);
   assert.deepEqual(errors, [], errors.join('\n'));
   await context.close();
@@ -492,29 +506,48 @@ test('speed: query work per frame of each view, in the browser and natively; fig
     const row = { view: id, queries: out.results.length, frames, repeat, browser_ms_per_frame: ms, wasm_us_sum_of_medians: wasmMicros, native_us_sum_of_medians: nativeMicros };
     if (id === 'fig8-metaballs') {
       // The core ray tracing the scene (metaballs, patch, overlays of the answers) at 512² and at the drag preview's 96².
-      row.raytrace = await page.evaluate(() => {
+      row.raytrace = await page.evaluate(async () => {
         const doc = window.playground.view().scene();
-        const time = (side, n) => {
-          const d = { ...doc, camera: { ...doc.camera, width: side, height: side } };
+        const sized = (d, side) => ({ ...d, camera: { ...d.camera, width: side, height: side } });
+        const noQueries = { ...doc, queries: [] };
+        // On the page's thread, one module.
+        const time = (d, n) => {
           window.playground.core.render(d);
           const t0 = performance.now();
           for (let i = 0; i < n; i++) window.playground.core.render(d);
           return (performance.now() - t0) / n;
         };
-        const noQueries = { ...doc, queries: [] };
-        const bare = (side, n) => {
-          const d = { ...noQueries, camera: { ...doc.camera, width: side, height: side } };
+        // In the pool of workers, as the view draws it (send to the last share back, and the rows put together).
+        const pooled = async (d, n) => {
+          await window.playground.core.renderAsync(d);
           const t0 = performance.now();
-          for (let i = 0; i < n; i++) window.playground.core.render(d);
-          return (performance.now() - t0) / n;
+          let workers = 0;
+          for (let i = 0; i < n; i++) workers = (await window.playground.core.renderAsync(d)).workers;
+          return { ms: (performance.now() - t0) / n, workers };
         };
-        // A whole drag frame of the view: queries, marching cubes, three.js, the 96² preview.
+        // A whole drag frame on the page's thread: queries, marching cubes, three.js (the pictures are the workers').
         const v = window.playground.view();
         v.update();
         const t0 = performance.now();
         for (let i = 0; i < 5; i++) v.update();
         const drag_frame_ms = (performance.now() - t0) / 5;
-        return { ms_512: time(512, 3), ms_96_no_overlays: bare(96, 10), ms_512_no_overlays: bare(512, 3), drag_frame_ms };
+        // The view's own pictures of those frames done (its answers picture comes 150 ms after the last change).
+        await new Promise((r) => setTimeout(r, 200));
+        for (let k = 0; k < 600; k++) {
+          const st = v.state().raytraced;
+          if (st.current && st.overlays) break;
+          await new Promise((r) => setTimeout(r, 50));
+        }
+        const pool_shapes = await pooled(sized(noQueries, 512), 10);
+        const pool_answers = await pooled(sized(doc, 512), 5);
+        return {
+          ms_512: time(sized(doc, 512), 3),
+          ms_512_no_overlays: time(sized(noQueries, 512), 3),
+          pool_512_no_overlays_ms: pool_shapes.ms,
+          pool_512_ms: pool_answers.ms,
+          workers: pool_shapes.workers,
+          drag_frame_ms,
+        };
       });
     }
     if (id === 'fig9-bounce') {
@@ -543,7 +576,12 @@ test('speed: query work per frame of each view, in the browser and natively; fig
   const rt = rows.find((r) => r.raytrace)?.raytrace;
   const fb = rows.find((r) => r.native_bounce_wall_ms);
   if (fb) console.log(`fig9 native bezclip bounce on the same scene: ${fb.native_bounce_wall_ms.toFixed(1)} ms wall (process start included)`);
-  if (rt) console.log(`fig8 ray traced by the core in wasm: 512x512 ${rt.ms_512.toFixed(1)} ms (${rt.ms_512_no_overlays.toFixed(1)} ms without overlays), 96x96 without overlays (the drag preview) ${rt.ms_96_no_overlays.toFixed(1)} ms; whole drag frame ${rt.drag_frame_ms.toFixed(1)} ms`);
+  if (rt)
+    console.log(
+      `fig8 ray traced by the core in wasm, 512x512: on the page's thread ${rt.ms_512.toFixed(1)} ms (${rt.ms_512_no_overlays.toFixed(1)} ms without overlays); ` +
+        `in the pool of ${rt.workers} workers ${rt.pool_512_ms.toFixed(1)} ms (${rt.pool_512_no_overlays_ms.toFixed(1)} ms without overlays, ${(1000 / rt.pool_512_no_overlays_ms).toFixed(1)} pictures a second); ` +
+        `page's drag frame ${rt.drag_frame_ms.toFixed(1)} ms`,
+    );
   console.log(`wasm module ${report.wasm_bytes} bytes, page JS ${report.js_bytes} bytes`);
   // The speed itself is recorded in BENCHMARKS.md, not asserted here.
 });

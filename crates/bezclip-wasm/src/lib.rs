@@ -187,6 +187,24 @@ pub fn render(doc: &str) -> Result<Vec<u8>, Refused> {
     Ok(bezclip::render::render(&scene, 1).0.rgb)
 }
 
+/// The rows `part` of `parts` of [`render`]'s picture (bands of
+/// [`render_band_rows`] rows, `part` modulo `parts`; the other rows black),
+/// for several workers sharing one picture.
+#[wasm_bindgen]
+pub fn render_share(doc: &str, part: usize, parts: usize) -> Result<Vec<u8>, Refused> {
+    if parts == 0 || part >= parts {
+        return Err(Refused(format!("render_share: part must be below parts, and parts at least 1 (got part {part} of {parts})")));
+    }
+    let scene = bezclip::render::parse_scene(doc).map_err(|e| Refused(e.lines().join("\n")))?;
+    Ok(bezclip::render::render_share(&scene, 1, bezclip::render::RowShare { part, parts }).0.rgb)
+}
+
+/// How many rows make one band of [`render_share`].
+#[wasm_bindgen]
+pub fn render_band_rows() -> usize {
+    bezclip::render::BAND
+}
+
 /// Figure 1: the replay of Bézier clipping of e(t) = |P(t) - c|² - R² for
 /// curve `curve` and sphere `sphere`, at the document's tolerance.
 ///
@@ -395,5 +413,12 @@ mod tests {
         // The ball is in the middle, the corner is background.
         assert_ne!(rgb[3 * (3 * 9 + 4)..3 * (3 * 9 + 4) + 3], bezclip::render::BACKGROUND);
         assert_eq!(rgb[..3], bezclip::render::BACKGROUND);
+        // Two shares put together by bands are the picture.
+        let band = render_band_rows();
+        let (a, b) = (render_share(doc, 0, 2).unwrap(), render_share(doc, 1, 2).unwrap());
+        let joined: Vec<u8> =
+            (0..7).flat_map(|j| if (j / band) % 2 == 0 { &a[27 * j..27 * (j + 1)] } else { &b[27 * j..27 * (j + 1)] }.to_vec()).collect();
+        assert_eq!(joined, rgb);
+        assert!(render_share(doc, 2, 2).unwrap_err().0.contains("part must be below parts"));
     }
 }

@@ -2,10 +2,11 @@
 // computed by the core on the exact field (`intersect` of a surface and
 // metaballs); the metaballs are shown twice: left as a marching-cubes mesh
 // of the core's field on a grid (three.js's MarchingCubes addon, for the eye
-// only), right ray traced by the core itself (`render` through wasm, with
-// the answers drawn over it) at 512 × 512 in a Web Worker once the scene
-// holds still, and at once at 96 × 96 (scaled up, shapes only) on every
-// change.
+// only), right ray traced by the core itself (`render_share` through wasm
+// in a pool of Web Workers, one per core, each drawing bands of rows) at
+// 512 × 512: the shapes on every change (the newest scene next whenever a
+// picture is in flight), with the answers drawn over them once the scene
+// holds still.
 import * as THREE from 'three';
 import { MarchingCubes } from 'three/examples/jsm/objects/MarchingCubes.js';
 import { core, Doc, Output } from '../core';
@@ -19,14 +20,13 @@ type Camera = { eye: number[]; look_at: number[]; up?: number[]; fov_deg?: numbe
 
 /** Cells per side of the marching-cubes grid. */
 const GRID = 40;
-/** Side of the ray-traced picture when still, and while dragging. */
+/** Side of the ray-traced picture. */
 export const FULL = 512;
-export const PREVIEW = 96;
 
 export class Fig8MetaballsView extends Base3DView {
   id = 'fig8-metaballs';
   title = 'Figure 8: metaballs against a patch (ray traced and marching cubes)';
-  note = 'Left: marching cubes of the field the core samples on a grid; right: the core ray tracing the exact field (512 × 512 when still, 96 × 96 while dragging). Red: the intersection curves on the exact field. Drag the ball centers (orange) or the patch control points; radii and threshold are sliders. Orbiting the left view moves the ray tracer\'s camera when you let go.';
+  note = 'Left: marching cubes of the field the core samples on a grid; right: the core ray tracing the exact field at 512 × 512 in one Web Worker per core (the shapes while you drag, the answers drawn over them when the scene holds still). Red: the intersection curves on the exact field. Drag the ball centers (orange) or the patch control points; radii and threshold are sliders. Orbiting the left view moves the ray tracer\'s camera when you let go.';
   protected eye = [3.2, -4.2, 3.6];
   protected target = [0, 0, 0.3];
   protected width = 512;
@@ -35,8 +35,9 @@ export class Fig8MetaballsView extends Base3DView {
   private cubes: MarchingCubes | null = null;
   private timer: number | undefined;
   private busy = false;
-  private again = false;
-  private rt = { side: 0, ms: 0, key: '' };
+  /** The picture to send when the one in flight is back (answers drawn or not). */
+  private pending: boolean | null = null;
+  private rt = { side: 0, ms: 0, key: '', overlays: false, workers: 0, shapeFrames: 0, answerFrames: 0 };
   private mcMs = 0;
 
   protected initialScene(): Doc {
@@ -71,8 +72,7 @@ export class Fig8MetaballsView extends Base3DView {
       const t = this.stage3.controls.target;
       const r = (x: number) => Math.round(x * 1e4) / 1e4;
       this.doc.camera = { ...this.cam(), eye: [r(c.x), r(c.y), r(c.z)], look_at: [r(t.x), r(t.y), r(t.z)] };
-      this.preview();
-      this.requestFull();
+      this.requestPictures();
     });
   }
 
@@ -117,56 +117,45 @@ export class Fig8MetaballsView extends Base3DView {
     this.mcMs = performance.now() - t0;
   }
 
-  /** Draws the core's side × side RGB picture over the whole canvas. */
-  private paint(rgb: Uint8Array, side: number): void {
-    const img = new ImageData(side, side);
-    for (let i = 0; i < side * side; i++) {
+  /** Draws the core's FULL × FULL RGB picture on the canvas. */
+  private paint(rgb: Uint8Array): void {
+    const img = new ImageData(FULL, FULL);
+    for (let i = 0; i < FULL * FULL; i++) {
       img.data[4 * i] = rgb[3 * i];
       img.data[4 * i + 1] = rgb[3 * i + 1];
       img.data[4 * i + 2] = rgb[3 * i + 2];
       img.data[4 * i + 3] = 255;
     }
-    const small = document.createElement('canvas');
-    small.width = side;
-    small.height = side;
-    small.getContext('2d')!.putImageData(img, 0, 0);
-    const ctx = this.canvas.getContext('2d')!;
-    ctx.imageSmoothingEnabled = side < FULL;
-    ctx.drawImage(small, 0, 0, FULL, FULL);
+    this.canvas.getContext('2d')!.putImageData(img, 0, 0);
   }
 
-  /** The scene with the ray tracer's picture size. */
-  private sized(side: number, overlays: boolean): Doc {
-    return { ...this.doc, queries: overlays ? this.doc.queries : [], camera: { ...this.cam(), width: side, height: side } };
+  /** The scene with the ray tracer's picture size, with its queries (answers drawn) or without. */
+  private sized(overlays: boolean): Doc {
+    return { ...this.doc, queries: overlays ? this.doc.queries : [], camera: { ...this.cam(), width: FULL, height: FULL } };
   }
 
-  /** The quick picture, at once on the page's thread: PREVIEW², the shapes only (no answers drawn over it). */
-  private preview(): void {
-    const t0 = performance.now();
-    const rgb = core.render(this.sized(PREVIEW, false));
-    this.rt = { side: PREVIEW, ms: performance.now() - t0, key: JSON.stringify(this.doc) };
-    this.paint(rgb, PREVIEW);
-  }
-
-  /** The full picture with the answers drawn over it, in the worker, once the scene holds still. */
-  private requestFull(): void {
+  /** The shapes now (or as soon as the picture in flight is back), the answers over them once the scene holds still. */
+  private requestPictures(): void {
+    this.send(false);
     window.clearTimeout(this.timer);
-    this.timer = window.setTimeout(() => this.sendFull(), 150);
+    this.timer = window.setTimeout(() => this.send(true), 150);
   }
 
-  private sendFull(): void {
+  private send(overlays: boolean): void {
     if (this.busy) {
-      this.again = true;
+      // The newest scene next; a picture with answers is not downgraded.
+      this.pending = (this.pending ?? false) || overlays;
       return;
     }
     this.busy = true;
     const key = JSON.stringify(this.doc);
     core
-      .renderAsync(this.sized(FULL, true))
-      .then(({ rgb, ms }) => {
-        if (key !== JSON.stringify(this.doc) || !this.canvas.isConnected) return;
-        this.paint(rgb, FULL);
-        this.rt = { side: FULL, ms, key };
+      .renderAsync(this.sized(overlays))
+      .then(({ rgb, ms, workers }) => {
+        if (!this.canvas.isConnected) return;
+        this.paint(rgb);
+        const r = this.rt;
+        this.rt = { side: FULL, ms, key, overlays, workers, shapeFrames: r.shapeFrames + (overlays ? 0 : 1), answerFrames: r.answerFrames + (overlays ? 1 : 0) };
         this.showNumbers();
       })
       .catch((e: Error) => {
@@ -175,10 +164,9 @@ export class Fig8MetaballsView extends Base3DView {
       })
       .finally(() => {
         this.busy = false;
-        if (this.again) {
-          this.again = false;
-          this.sendFull();
-        }
+        const next = this.pending;
+        this.pending = null;
+        if (next !== null) this.send(next);
       });
   }
 
@@ -192,9 +180,7 @@ export class Fig8MetaballsView extends Base3DView {
     const g = this.result('gap');
     if (g?.closest) s.dynamic.add(dot(g.closest.a.point, 0.04, 0x111111));
     s.render();
-    // Progressive: a quick picture now, the full one once the scene holds still.
-    this.preview();
-    this.requestFull();
+    this.requestPictures();
   }
 
   protected rows(_out: Output): Row[] {
@@ -205,7 +191,8 @@ export class Fig8MetaballsView extends Base3DView {
     const g = this.result('gap');
     rows.push(['distance', fmt(g?.distance, 10)]);
     if (g?.closest) rows.push(['closest on patch (u, v)', fmtPt(g.closest.a.param)]);
-    rows.push(['ray traced (core, wasm)', this.rt.side ? `${this.rt.side} × ${this.rt.side} in ${this.rt.ms.toFixed(1)} ms${this.rt.side === FULL ? ' (in a worker, answers drawn by the core)' : ' (preview, shapes only)'}` : '—']);
+    const rt = this.rt;
+    rows.push(['ray traced (core, wasm)', rt.side ? `${rt.side} × ${rt.side} in ${rt.ms.toFixed(1)} ms on ${rt.workers} worker${rt.workers === 1 ? '' : 's'} (${rt.overlays ? 'answers drawn by the core' : 'shapes only, while the scene changes'})` : '—']);
     rows.push(['marching cubes', `${GRID + 1}³ field samples from the core + mesh: ${this.mcMs.toFixed(1)} ms`]);
     return rows;
   }

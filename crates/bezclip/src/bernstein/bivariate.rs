@@ -180,29 +180,12 @@ impl Bernstein2 {
     /// The u-projection of the control net: for each i, (min_j c_ij, max_j c_ij),
     /// the band that bivariate clipping in u intersects with the axis.
     pub fn u_envelope(&self) -> (Coeffs, Coeffs) {
-        let nv = self.degree_v + 1;
-        let mut lo = Coeffs::with_capacity(self.degree_u + 1);
-        let mut hi = Coeffs::with_capacity(self.degree_u + 1);
-        for row in self.coeffs.chunks_exact(nv) {
-            let (a, b) = super::coeff_bounds(row);
-            lo.push(a);
-            hi.push(b);
-        }
-        (lo, hi)
+        net_envelope(&self.coeffs, self.degree_v + 1, true)
     }
 
     /// The v-projection of the control net: for each j, (min_i c_ij, max_i c_ij).
     pub fn v_envelope(&self) -> (Coeffs, Coeffs) {
-        let nv = self.degree_v + 1;
-        let mut lo = Coeffs::from_slice(&self.coeffs[..nv]);
-        let mut hi = lo.clone();
-        for row in self.coeffs.chunks_exact(nv).skip(1) {
-            for ((l, h), &x) in lo.iter_mut().zip(hi.iter_mut()).zip(row) {
-                *l = l.min(x);
-                *h = h.max(x);
-            }
-        }
-        (lo, hi)
+        net_envelope(&self.coeffs, self.degree_v + 1, false)
     }
 
     /// The u-projection ([`Bernstein2::u_envelope`]) of a·p + b·q for p and
@@ -214,20 +197,7 @@ impl Bernstein2 {
     /// If the degrees differ.
     pub fn combined_u_envelope(a: f64, p: &Bernstein2, b: f64, q: &Bernstein2) -> (Coeffs, Coeffs) {
         assert!(p.degree_u == q.degree_u && p.degree_v == q.degree_v, "combined envelopes need equal degrees");
-        let nv = p.degree_v + 1;
-        let mut lo = Coeffs::with_capacity(p.degree_u + 1);
-        let mut hi = Coeffs::with_capacity(p.degree_u + 1);
-        for (rp, rq) in p.coeffs.chunks_exact(nv).zip(q.coeffs.chunks_exact(nv)) {
-            let (mut l, mut h) = (f64::INFINITY, f64::NEG_INFINITY);
-            for (x, y) in rp.iter().zip(rq) {
-                let c = a * x + b * y;
-                l = l.min(c);
-                h = h.max(c);
-            }
-            lo.push(l);
-            hi.push(h);
-        }
-        (lo, hi)
+        net_combined_envelope(a, &p.coeffs, b, &q.coeffs, p.degree_v + 1, true)
     }
 
     /// The v-projection ([`Bernstein2::v_envelope`]) of a·p + b·q (see
@@ -237,17 +207,7 @@ impl Bernstein2 {
     /// If the degrees differ.
     pub fn combined_v_envelope(a: f64, p: &Bernstein2, b: f64, q: &Bernstein2) -> (Coeffs, Coeffs) {
         assert!(p.degree_u == q.degree_u && p.degree_v == q.degree_v, "combined envelopes need equal degrees");
-        let nv = p.degree_v + 1;
-        let mut lo: Coeffs = (0..nv).map(|_| f64::INFINITY).collect();
-        let mut hi: Coeffs = (0..nv).map(|_| f64::NEG_INFINITY).collect();
-        for (rp, rq) in p.coeffs.chunks_exact(nv).zip(q.coeffs.chunks_exact(nv)) {
-            for (((l, h), x), y) in lo.iter_mut().zip(hi.iter_mut()).zip(rp).zip(rq) {
-                let c = a * x + b * y;
-                *l = l.min(c);
-                *h = h.max(c);
-            }
-        }
-        (lo, hi)
+        net_combined_envelope(a, &p.coeffs, b, &q.coeffs, p.degree_v + 1, false)
     }
 
     /// The sign that ∂/∂u (k = 0) or ∂/∂v (k = 1) of c = a·p + b·q keeps
@@ -957,6 +917,54 @@ pub fn restrict_net_v_in_place(c: &mut [f64], len: usize, a: f64, b: f64) {
         return;
     }
     restrict_within_rows(c, len, a, b);
+}
+
+/// The projection of a row-major net (rows of `len` coefficients, the
+/// polynomial's degree in v plus one) along v (`in_u`: for each row i,
+/// (min_j c_ij, max_j c_ij)) or along u (for each column j, (min_i c_ij,
+/// max_i c_ij)): the lower and upper chains whose hull bivariate clipping
+/// meets with the axis ([`crate::clip::bivariate::clip_envelope`]).
+pub fn net_envelope(c: &[f64], len: usize, in_u: bool) -> (Coeffs, Coeffs) {
+    match len {
+        4 => envelope_of(c.len(), 4, in_u, |k| c[k]),
+        _ => envelope_of(c.len(), len, in_u, |k| c[k]),
+    }
+}
+
+/// [`net_envelope`] of a·p + b·q for nets p and q of one shape, without
+/// forming the combination (each coefficient computed as a·p_ij + b·q_ij).
+pub fn net_combined_envelope(a: f64, p: &[f64], b: f64, q: &[f64], len: usize, in_u: bool) -> (Coeffs, Coeffs) {
+    assert_eq!(p.len(), q.len(), "combined envelopes need nets of one shape");
+    // Rows of bicubic nets at a constant length (the loops unrolled).
+    match len {
+        4 => envelope_of(p.len(), 4, in_u, |k| a * p[k] + b * q[k]),
+        _ => envelope_of(p.len(), len, in_u, |k| a * p[k] + b * q[k]),
+    }
+}
+
+/// The envelope of the net of `size` coefficients whose k-th (row-major)
+/// is `coeff(k)`.
+#[inline(always)]
+fn envelope_of(size: usize, len: usize, in_u: bool, coeff: impl Fn(usize) -> f64) -> (Coeffs, Coeffs) {
+    let rows = size / len;
+    let count = if in_u { rows } else { len };
+    let (mut lo, mut hi) = (Coeffs::new(), Coeffs::new());
+    lo.resize(count, f64::INFINITY);
+    hi.resize(count, f64::NEG_INFINITY);
+    let (l, h) = (&mut lo[..], &mut hi[..]);
+    for i in 0..rows {
+        for j in 0..len {
+            let c = coeff(i * len + j);
+            let k = if in_u { i } else { j };
+            if c < l[k] {
+                l[k] = c;
+            }
+            if c > h[k] {
+                h[k] = c;
+            }
+        }
+    }
+    (lo, hi)
 }
 
 /// The mean of (∂p/∂u, ∂p/∂v) over the square for a row-major net of

@@ -90,12 +90,20 @@ impl Camera {
     /// The primary ray through the center of pixel (i, j) (i to the right,
     /// j down).
     pub fn ray(&self, i: usize, j: usize) -> UnitRay {
-        let (r, u, f, t) = self.frame();
+        self.rays().ray(i, j)
+    }
+
+    /// The primary rays, with the view frame computed once.
+    pub fn rays(&self) -> PixelRays {
+        let (right, up, forward, t) = self.frame();
         let aspect = self.width as f64 / self.height as f64;
-        let x = (2.0 * (i as f64 + 0.5) / self.width as f64 - 1.0) * t * aspect;
-        let y = (1.0 - 2.0 * (j as f64 + 0.5) / self.height as f64) * t;
-        let d = math::add_scaled(&math::add_scaled(&f, &r, x), &u, y);
-        UnitRay { origin: self.eye, direction: math::normalize(&d) }
+        PixelRays {
+            eye: self.eye,
+            right: math::scale(&right, t * aspect * 2.0 / self.width as f64),
+            up: math::scale(&up, -t * 2.0 / self.height as f64),
+            corner: math::add_scaled(&math::add_scaled(&forward, &right, -t * aspect), &up, t),
+            forward,
+        }
     }
 
     /// Where `p` appears: (column, row, depth along the view), or `None`
@@ -111,6 +119,26 @@ impl Camera {
         let x = math::dot(&d, &r) / (z * t * aspect);
         let y = math::dot(&d, &u) / (z * t);
         Some(((x + 1.0) * 0.5 * self.width as f64, (1.0 - y) * 0.5 * self.height as f64, z))
+    }
+}
+
+/// The primary rays of a camera: pixel (i, j)'s ray points along
+/// corner + (i + ½)·right + (j + ½)·up (right and up scaled to one pixel).
+#[derive(Clone, Copy, Debug)]
+pub struct PixelRays {
+    eye: Vec3,
+    corner: Vec3,
+    right: Vec3,
+    up: Vec3,
+    /// The view direction (depth is measured along it).
+    pub forward: Vec3,
+}
+
+impl PixelRays {
+    /// The ray through the center of pixel (i, j).
+    pub fn ray(&self, i: usize, j: usize) -> UnitRay {
+        let d = math::add_scaled(&math::add_scaled(&self.corner, &self.right, i as f64 + 0.5), &self.up, j as f64 + 0.5);
+        UnitRay { origin: self.eye, direction: math::normalize(&d) }
     }
 }
 
@@ -263,9 +291,17 @@ enum Target<'a> {
 }
 
 impl Target<'_> {
-    fn first_hit(&self, ray: &UnitRay, opts: &QueryOptions, stats: &mut QueryStats) -> Result<Option<RayHit>, crate::query::QueryError> {
+    /// The first hit, which may be missing when it lies beyond `nearer`
+    /// (the distance of a hit already found on another shape).
+    fn first_hit(
+        &self,
+        ray: &UnitRay,
+        nearer: f64,
+        opts: &QueryOptions,
+        stats: &mut QueryStats,
+    ) -> Result<Option<RayHit>, crate::query::QueryError> {
         let hits = match self {
-            Target::Surface(s) => s.hits(ray, false, opts, stats)?,
+            Target::Surface(s) => s.hits_before(ray, false, nearer, opts, stats)?,
             Target::Mesh(m) => m.hits(ray, false, opts),
             Target::Other(Shape::Metaballs(m)) => raycast_metaballs_hits(ray, m, opts, stats)?,
             Target::Other(Shape::Sphere(s)) => raycast_sphere_hits(ray, s, opts),
@@ -279,24 +315,61 @@ impl Target<'_> {
 /// One image row handed to a thread: its index, pixels and depths.
 type RowSlot<'a> = (usize, &'a mut [u8], &'a mut [f64]);
 
+/// Rows are dealt out in bands of this many, round robin (to threads, and
+/// to the parts of a [`RowShare`]), so that each gets some of the
+/// expensive middle of the image.
+pub const BAND: usize = 4;
+
+/// The rows one of several renders of the same scene draws, so that
+/// separate workers (the browser's, each with its own module) share a
+/// picture: the bands of [`BAND`] rows whose index is `part` modulo `parts`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RowShare {
+    /// Which share, from 0 to `parts - 1`.
+    pub part: usize,
+    /// How many shares the picture is cut into (at least 1).
+    pub parts: usize,
+}
+
+impl RowShare {
+    /// The whole picture.
+    pub const ALL: RowShare = RowShare { part: 0, parts: 1 };
+
+    /// Whether row `j` is in this share.
+    pub fn owns(&self, j: usize) -> bool {
+        (j / BAND) % self.parts.max(1) == self.part
+    }
+}
+
 /// Renders the scene with `threads` threads (0: all cores).
 pub fn render(scene: &Scene, threads: usize) -> (Image, RenderStats) {
+    render_share(scene, threads, RowShare::ALL)
+}
+
+/// Renders the rows of `share` only (the others stay black, 0 0 0), the
+/// answers drawn over them as in [`render`]: the shares of one scene put
+/// together row by row are [`render`]'s picture.
+pub fn render_share(scene: &Scene, threads: usize, share: RowShare) -> (Image, RenderStats) {
     let doc = &scene.document;
     let cam = &scene.camera;
     let opts = QueryOptions::with_tolerance(doc.tolerance);
+    // Surfaces last: the nearest hit of the other shapes (closed forms,
+    // meshes, metaballs: cheaper a ray) lets them skip patches behind it.
     let mut targets: Vec<(Target, [f64; 3])> = Vec::new();
+    let mut surfaces: Vec<(Target, [f64; 3])> = Vec::new();
     for (k, (name, shape)) in doc.shapes.iter().enumerate() {
         if doc.dim_of.get(name) != Some(&3) {
             continue;
         }
         let colour = PALETTE[k % PALETTE.len()];
         match shape {
-            Shape::Surface(s) if !s.patches.is_empty() => targets.push((Target::Surface(PreparedSurface::for_many_rays(s)), colour)),
+            Shape::Surface(s) if !s.patches.is_empty() => surfaces.push((Target::Surface(PreparedSurface::for_many_rays(s)), colour)),
             Shape::TriangleMesh(m) => targets.push((Target::Mesh(PreparedMesh::new(m)), colour)),
             Shape::Metaballs(_) | Shape::Sphere(_) | Shape::Plane(_) => targets.push((Target::Other(shape), colour)),
             _ => {}
         }
     }
+    targets.append(&mut surfaces);
     let (w, h) = (cam.width, cam.height);
     let mut rgb = vec![0u8; w * h * 3];
     let mut depth = vec![f64::INFINITY; w * h];
@@ -305,14 +378,12 @@ pub fn render(scene: &Scene, threads: usize) -> (Image, RenderStats) {
         let (r, u, f, _) = cam.frame();
         math::normalize(&math::add_scaled(&math::add_scaled(&math::scale(&f, -1.0), &u, 0.6), &r, -0.4))
     };
-    // Rows are dealt out in bands of 4, round robin, so that threads share
-    // the expensive middle of the image.
-    const BAND: usize = 4;
     let mut stats = RenderStats::default();
     {
         let mut per_thread: Vec<Vec<RowSlot>> = (0..threads).map(|_| Vec::new()).collect();
-        for (j, (row, drow)) in rgb.chunks_mut(3 * w).zip(depth.chunks_mut(w)).enumerate() {
-            per_thread[(j / BAND) % threads].push((j, row, drow));
+        let mine = rgb.chunks_mut(3 * w).zip(depth.chunks_mut(w)).enumerate().filter(|(j, _)| share.owns(*j));
+        for (k, (j, (row, drow))) in mine.enumerate() {
+            per_thread[(k / BAND) % threads].push((j, row, drow));
         }
         // One thread renders inline: no thread is spawned (WebAssembly has none).
         let results: Vec<RenderStats> = if threads == 1 {
@@ -337,7 +408,7 @@ pub fn render(scene: &Scene, threads: usize) -> (Image, RenderStats) {
         }
     }
     let mut img = Image { width: w, height: h, rgb };
-    stats.overlays = draw_overlays(scene, &mut img, &depth, &opts);
+    stats.overlays = draw_overlays(scene, &mut img, &depth, share, &opts);
     (img, stats)
 }
 
@@ -352,13 +423,15 @@ fn render_rows(
 ) -> RenderStats {
     let mut st = RenderStats::default();
     let mut qs = QueryStats::default();
+    let rays = cam.rays();
     for (j, row, drow) in rows {
         for i in 0..w {
-            let ray = cam.ray(i, j);
+            let ray = rays.ray(i, j);
             st.rays += 1;
             let mut best: Option<(RayHit, [f64; 3])> = None;
             for (t, colour) in targets.iter() {
-                match t.first_hit(&ray, opts, &mut qs) {
+                let nearer = best.as_ref().map_or(f64::INFINITY, |b| b.0.distance);
+                match t.first_hit(&ray, nearer, opts, &mut qs) {
                     Ok(Some(hit)) if best.as_ref().is_none_or(|b| hit.distance < b.0.distance) => best = Some((hit, *colour)),
                     Ok(_) => {}
                     Err(_) => st.failed += 1,
@@ -367,7 +440,7 @@ fn render_rows(
             let px = match best {
                 Some((hit, colour)) => {
                     st.hits += 1;
-                    drow[i] = hit.distance * math::dot(&ray.direction, &cam.frame().2);
+                    drow[i] = hit.distance * math::dot(&ray.direction, &rays.forward);
                     shade(&hit, &colour, light)
                 }
                 None => BACKGROUND,
@@ -387,9 +460,9 @@ fn shade(hit: &RayHit, colour: &[f64; 3], light: &Vec3) -> [u8; 3] {
 
 /// Draws the answers of the queries and the 3D curves; returns how many
 /// queries were drawn.
-fn draw_overlays(scene: &Scene, img: &mut Image, depth: &[f64], opts: &QueryOptions) -> u64 {
+fn draw_overlays(scene: &Scene, img: &mut Image, depth: &[f64], share: RowShare, opts: &QueryOptions) -> u64 {
     let doc = &scene.document;
-    let mut pen = Pen { img, depth, cam: &scene.camera };
+    let mut pen = Pen { img, depth, share, cam: &scene.camera };
     for (name, shape) in &doc.shapes {
         if let (Shape::Curve(c), Some(3)) = (shape, doc.dim_of.get(name)) {
             let (t0, t1) = c.domain();
@@ -451,10 +524,11 @@ fn draw_overlays(scene: &Scene, img: &mut Image, depth: &[f64], opts: &QueryOpti
     drawn
 }
 
-/// Draws depth-tested lines and dots.
+/// Draws depth-tested lines and dots on the rows of its share.
 struct Pen<'a> {
     img: &'a mut Image,
     depth: &'a [f64],
+    share: RowShare,
     cam: &'a Camera,
 }
 
@@ -464,7 +538,7 @@ impl Pen<'_> {
             return;
         }
         let (i, j) = (x as usize, y as usize);
-        if i >= self.img.width || j >= self.img.height {
+        if i >= self.img.width || j >= self.img.height || !self.share.owns(j) {
             return;
         }
         let k = j * self.img.width + i;
@@ -495,6 +569,65 @@ impl Pen<'_> {
                 self.plot(x, y, z, colour);
                 self.plot(x + 1.0, y, z, colour);
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A bilinear patch, a metaball over it and a sphere beside it, with
+    /// the patch–ball intersection and gap drawn over them.
+    const SCENE: &str = r#"{"version": 1, "tolerance": 1e-6,
+        "shapes": {
+          "patch": {"type": "bezier_surface", "points": [[[-1, -1, 0], [-1, 1, 0.3]], [[1, -1, 0.2], [1, 1, 0]]]},
+          "blob": {"type": "metaballs", "balls": [{"center": [0, 0, 0.2], "radius": 0.9}]},
+          "ball": {"type": "sphere", "center": [0.8, -0.6, 0.4], "radius": 0.25}},
+        "queries": [{"id": "cut", "op": "intersect", "a": "patch", "b": "blob"},
+                    {"id": "gap", "op": "distance", "a": "patch", "b": "ball"}],
+        "camera": {"eye": [2.5, -3, 2.5], "look_at": [0, 0, 0.1], "width": 61, "height": 43}}"#;
+
+    #[test]
+    fn shares_put_together_are_the_whole_picture() {
+        let scene = parse_scene(SCENE).unwrap();
+        let (whole, stats) = render(&scene, 1);
+        assert!(stats.hits > 200 && stats.hits < stats.rays && stats.overlays == 2, "{stats:?}");
+        // The answers are drawn: red intersection pixels in the picture.
+        assert!(whole.rgb.chunks(3).any(|p| p == [200, 30, 30]));
+        for parts in [2, 3, 5] {
+            let mut joined = vec![0u8; whole.rgb.len()];
+            for part in 0..parts {
+                let share = RowShare { part, parts };
+                let (img, _) = render_share(&scene, 2, share);
+                for j in 0..whole.height {
+                    let row = 3 * whole.width * j..3 * whole.width * (j + 1);
+                    if share.owns(j) {
+                        joined[row.clone()].copy_from_slice(&img.rgb[row]);
+                    } else {
+                        assert!(img.rgb[row].iter().all(|&b| b == 0), "row {j} of part {part}/{parts} drawn");
+                    }
+                }
+            }
+            assert_eq!(joined, whole.rgb, "{parts} parts");
+        }
+    }
+
+    #[test]
+    fn pixel_rays_are_the_camera_rays() {
+        let cam = parse_scene(SCENE).unwrap().camera;
+        let rays = cam.rays();
+        for (i, j) in [(0, 0), (30, 21), (60, 42), (7, 40)] {
+            // The pixel's center seen through the view frame.
+            let (r, u, f, t) = cam.frame();
+            let x = (2.0 * (i as f64 + 0.5) / 61.0 - 1.0) * t * 61.0 / 43.0;
+            let y = (1.0 - 2.0 * (j as f64 + 0.5) / 43.0) * t;
+            let d = math::normalize(&math::add_scaled(&math::add_scaled(&f, &r, x), &u, y));
+            let ray = rays.ray(i, j);
+            assert!(math::dist(&ray.direction, &d) < 1e-14 && ray.origin == cam.eye);
+            // And the projection of a point along it is that pixel's center.
+            let (px, py, _) = cam.project(&ray.at(2.0)).unwrap();
+            assert!((px - (i as f64 + 0.5)).abs() < 1e-9 && (py - (j as f64 + 0.5)).abs() < 1e-9);
         }
     }
 }

@@ -66,8 +66,10 @@
 
 use super::bvh::Bvh;
 use super::{finish_hits, inverse_direction, ray_box, RayHit, UnitRay, MERGE_TOLERANCES};
-use crate::bernstein::bivariate::{net_mean_gradient, restrict_net_u_in_place, restrict_net_v_in_place, TensorBasis};
-use crate::bernstein::{coeff_bounds, Coeffs};
+use crate::bernstein::bivariate::{
+    net_combined_envelope, net_envelope, net_mean_gradient, restrict_net_u_in_place, restrict_net_v_in_place, TensorBasis,
+};
+use crate::bernstein::coeff_bounds;
 use crate::clip::bivariate::{clip_envelope, PARAM_TOL_FLOOR};
 use crate::clip::{SolveError, MIN_CLIP_REDUCTION, ROUNDOFF_ULPS};
 use crate::curve::Curve;
@@ -193,15 +195,24 @@ impl PreparedPatch {
         if candidates.is_empty() {
             return Ok(());
         }
-        let polished: Vec<Polished> = candidates.iter().map(|c| polish([&d1, &d2], self.m, self.n, c, ptol, stats)).collect();
+        let polished: smallvec::SmallVec<[Polished; 4]> =
+            candidates.iter().map(|c| polish([&d1, &d2], self.m, self.n, c, ptol, stats)).collect();
         for comp in components(&candidates, ptol) {
-            let best = comp
-                .iter()
-                .copied()
-                .min_by(|&a, &b| {
-                    (!polished[a].settled).cmp(&!polished[b].settled).then(polished[a].residual.total_cmp(&polished[b].residual))
-                })
-                .expect("a component has members");
+            // The member Newton settled with the smallest residual (a lone
+            // member needs no ranking).
+            let best = if comp.len() == 1 {
+                comp[0]
+            } else {
+                let residual = |k: usize| {
+                    let basis = TensorBasis::new(self.m, self.n, polished[k].u, polished[k].v);
+                    basis.eval_with_gradient(&d1).0.abs() + basis.eval_with_gradient(&d2).0.abs()
+                };
+                comp.iter()
+                    .map(|&k| (k, residual(k)))
+                    .min_by(|&(a, ra), &(b, rb)| (!polished[a].settled).cmp(&!polished[b].settled).then(ra.total_cmp(&rb)))
+                    .expect("a component has members")
+                    .0
+            };
             let p = &polished[best];
             // Cells next to a simple zero (within the noise of d₁, d₂) send
             // Newton to the same point outside themselves: they agree.
@@ -308,53 +319,38 @@ struct Candidate {
 
 /// Roundoff of a net's own coefficients (degrees m, n).
 fn net_roundoff(c: &[f64], m: usize, n: usize) -> f64 {
-    ROUNDOFF_ULPS * f64::EPSILON * (m + n + 2) as f64 * c.iter().fold(0.0f64, |a, x| a.max(x.abs()))
+    roundoff_of(c.iter().fold(0.0f64, |a, x| a.max(x.abs())), m, n)
 }
 
-/// The local interval (in u, or in v) where the hull of the net projected
-/// along the other direction meets the band |y| <= t ([`clip_envelope`]).
-fn clip_net(c: &[f64], m: usize, n: usize, t: f64, in_u: bool) -> Option<(f64, f64)> {
-    let nv = n + 1;
-    let (mut lo, mut hi) = (Coeffs::new(), Coeffs::new());
-    if in_u {
-        for row in c.chunks(nv) {
-            let (a, b) = coeff_bounds(row);
-            lo.push(a);
-            hi.push(b);
-        }
-    } else {
-        for j in 0..nv {
-            let (mut a, mut b) = (f64::INFINITY, f64::NEG_INFINITY);
-            for i in 0..=m {
-                a = a.min(c[i * nv + j]);
-                b = b.max(c[i * nv + j]);
-            }
-            lo.push(a);
-            hi.push(b);
-        }
-    }
-    clip_envelope(&lo, &hi, t)
+/// Roundoff of coefficients of degrees (m, n) as large as `max_abs`.
+fn roundoff_of(max_abs: f64, m: usize, n: usize) -> f64 {
+    ROUNDOFF_ULPS * f64::EPSILON * (m + n + 2) as f64 * max_abs
 }
 
 /// The local interval where e = a·d₁ + b·d₂ (Nishita's line: a combination
-/// that hardly varies along the other direction), d₁ and d₂ may all vanish.
-/// Near a simple zero e does the work; at a touching d₁ and d₂ are what
-/// shrink the cell.
+/// that hardly varies along the other direction), d₁ and d₂ may all vanish,
+/// each by the hull of its net projected along the other direction
+/// ([`clip_envelope`]). Near a simple zero e does the work; at a touching
+/// d₁ and d₂ are what shrink the cell.
 fn clip_dir(cell: &Cell, m: usize, n: usize, tols: [f64; 2], in_u: bool, a: f64, b: f64) -> Option<(f64, f64)> {
+    let nv = n + 1;
     let scale = a.abs().max(b.abs());
     let (mut l, mut h) = (0.0f64, 1.0f64);
     if scale > 0.0 && scale.is_finite() {
         let (a, b) = (a / scale, b / scale);
-        let e: Net = cell.d1.iter().zip(&cell.d2).map(|(x, y)| a * x + b * y).collect();
-        let t = tols[0] * a.abs() + tols[1] * b.abs() + net_roundoff(&e, m, n);
-        (l, h) = clip_net(&e, m, n, t, in_u)?;
+        let (mut lo, mut hi) = net_combined_envelope(a, &cell.d1, b, &cell.d2, nv, in_u);
+        let max_e = coeff_bounds(&lo).0.abs().max(coeff_bounds(&hi).1.abs());
+        let t = tols[0] * a.abs() + tols[1] * b.abs() + roundoff_of(max_e, m, n);
+        (l, h) = clip_envelope(&mut lo, &mut hi, t)?;
         if h - l <= STRONG_CLIP {
             return Some((l, h));
         }
     }
-    let (l1, h1) = clip_net(&cell.d1, m, n, tols[0], in_u)?;
-    let (l2, h2) = clip_net(&cell.d2, m, n, tols[1], in_u)?;
-    let (l, h) = (l.max(l1).max(l2), h.min(h1).min(h2));
+    for (d, t) in [(&cell.d1, tols[0]), (&cell.d2, tols[1])] {
+        let (mut lo, mut hi) = net_envelope(d, nv, in_u);
+        let (ld, hd) = clip_envelope(&mut lo, &mut hi, t)?;
+        (l, h) = (l.max(ld), h.min(hd));
+    }
     (l <= h).then_some((l, h))
 }
 
@@ -374,11 +370,11 @@ fn clip_cells(
     tols: [f64; 2],
     ptol: [f64; 2],
     stats: &mut QueryStats,
-) -> Result<Vec<Candidate>, QueryError> {
+) -> Result<smallvec::SmallVec<[Candidate; 4]>, QueryError> {
     let nv = n + 1;
     let mut stack: smallvec::SmallVec<[Cell; 4]> =
         smallvec::smallvec![Cell { d1: Net::from_slice(d1), d2: Net::from_slice(d2), u: [0.0, 1.0], v: [0.0, 1.0] }];
-    let mut out = Vec::new();
+    let mut out = smallvec::SmallVec::new();
     let mut examined = 0usize;
     while let Some(mut cell) = stack.pop() {
         loop {
@@ -386,9 +382,11 @@ fn clip_cells(
             if examined > MAX_RAY_CELLS {
                 return Err(SolveError::TooManyPieces { pieces: MAX_RAY_CELLS }.into());
             }
-            let (r1, r2) = (tols[0] + net_roundoff(&cell.d1, m, n), tols[1] + net_roundoff(&cell.d2, m, n));
             let (lo1, hi1) = coeff_bounds(&cell.d1);
             let (lo2, hi2) = coeff_bounds(&cell.d2);
+            // max |c| of a net is max(|min c|, |max c|).
+            let r1 = tols[0] + roundoff_of(lo1.abs().max(hi1.abs()), m, n);
+            let r2 = tols[1] + roundoff_of(lo2.abs().max(hi2.abs()), m, n);
             if lo1 > r1 || hi1 < -r1 || lo2 > r2 || hi2 < -r2 {
                 break; // One-signed: no zero here.
             }
@@ -457,7 +455,6 @@ struct Polished {
     u: f64,
     v: f64,
     settled: bool,
-    residual: f64,
 }
 
 /// Newton's method on (d₁, d₂) from the cell's center; settled when a step
@@ -492,14 +489,14 @@ fn polish(d: [&[f64]; 2], m: usize, n: usize, c: &Candidate, ptol: [f64; 2], sta
     if !(settled && inside) {
         (u, v, settled) = (cu, cv, false);
     }
-    let (u, v) = (u.clamp(0.0, 1.0), v.clamp(0.0, 1.0));
-    let basis = TensorBasis::new(m, n, u, v);
-    let residual = basis.eval_with_gradient(d[0]).0.abs() + basis.eval_with_gradient(d[1]).0.abs();
-    Polished { u, v, settled, residual }
+    Polished { u: u.clamp(0.0, 1.0), v: v.clamp(0.0, 1.0), settled }
 }
 
 /// Groups candidates whose cells touch (widened by a parameter tolerance).
 fn components(c: &[Candidate], ptol: [f64; 2]) -> Vec<Vec<usize>> {
+    if c.len() == 1 {
+        return vec![vec![0]];
+    }
     let mut parent: Vec<usize> = (0..c.len()).collect();
     fn root(p: &mut [usize], mut i: usize) -> usize {
         while p[i] != i {
@@ -617,12 +614,29 @@ impl PreparedSurface {
     /// # Errors
     /// A patch's clipping reaching [`MAX_RAY_CELLS`].
     pub fn hits(&self, ray: &UnitRay, all: bool, opts: &QueryOptions, stats: &mut QueryStats) -> Result<Vec<RayHit>, QueryError> {
+        self.hits_before(ray, all, f64::INFINITY, opts, stats)
+    }
+
+    /// [`PreparedSurface::hits`] skipping the patches whose boxes the ray
+    /// enters only beyond `max_distance` (a nearer hit of another shape is
+    /// known): hits beyond it may be missing, those before it are all there.
+    ///
+    /// # Errors
+    /// A patch's clipping reaching [`MAX_RAY_CELLS`].
+    pub fn hits_before(
+        &self,
+        ray: &UnitRay,
+        all: bool,
+        max_distance: f64,
+        opts: &QueryOptions,
+        stats: &mut QueryStats,
+    ) -> Result<Vec<RayHit>, QueryError> {
         let tol = opts.tolerance;
         let frame = ray_frame(&ray.direction);
         let inv = inverse_direction(&ray.direction);
         let mut hits: Vec<RayHit> = Vec::new();
         let mut scratch: Vec<RayHit> = Vec::new();
-        self.bvh.traverse(&ray.origin, &inv, tol, f64::INFINITY, |k, limit| -> Result<f64, QueryError> {
+        self.bvh.traverse(&ray.origin, &inv, tol, max_distance, |k, limit| -> Result<f64, QueryError> {
             let pk = &self.patches[k];
             // The patch's own box (the leaf's box holds two).
             match ray_box(&ray.origin, &inv, &pk.lo, &pk.hi, tol) {
