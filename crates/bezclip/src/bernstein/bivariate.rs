@@ -761,6 +761,7 @@ pub struct TensorBasis {
 
 impl TensorBasis {
     /// The basis of degrees (m, n) at (u, v) (any real u, v).
+    #[inline]
     pub fn new(m: usize, n: usize, u: f64, v: f64) -> Self {
         let (bu, du) = super::basis_with_derivative(m, u);
         let (bv, dv) = super::basis_with_derivative(n, v);
@@ -933,6 +934,7 @@ pub fn net_envelope(c: &[f64], len: usize, in_u: bool) -> (Coeffs, Coeffs) {
 
 /// [`net_envelope`] of a·p + b·q for nets p and q of one shape, without
 /// forming the combination (each coefficient computed as a·p_ij + b·q_ij).
+#[inline]
 pub fn net_combined_envelope(a: f64, p: &[f64], b: f64, q: &[f64], len: usize, in_u: bool) -> (Coeffs, Coeffs) {
     assert_eq!(p.len(), q.len(), "combined envelopes need nets of one shape");
     // Rows of bicubic nets at a constant length (the loops unrolled).
@@ -948,9 +950,8 @@ pub fn net_combined_envelope(a: f64, p: &[f64], b: f64, q: &[f64], len: usize, i
 fn envelope_of(size: usize, len: usize, in_u: bool, coeff: impl Fn(usize) -> f64) -> (Coeffs, Coeffs) {
     let rows = size / len;
     let count = if in_u { rows } else { len };
-    let (mut lo, mut hi) = (Coeffs::new(), Coeffs::new());
-    lo.resize(count, f64::INFINITY);
-    hi.resize(count, f64::NEG_INFINITY);
+    let filled = |x: f64| if count <= 16 { Coeffs::from_buf_and_len([x; 16], count) } else { Coeffs::from_elem(x, count) };
+    let (mut lo, mut hi) = (filled(f64::INFINITY), filled(f64::NEG_INFINITY));
     let (l, h) = (&mut lo[..], &mut hi[..]);
     for i in 0..rows {
         for j in 0..len {

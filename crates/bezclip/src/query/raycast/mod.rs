@@ -153,6 +153,7 @@ pub fn supports_target(shape: &Shape) -> bool {
 /// test), or `None` when it misses it or the box lies behind the origin.
 /// `inv` is 1/direction componentwise (±inf for a zero component). NaN from
 /// 0·inf (origin on a slab plane) is treated as inside the slab.
+#[inline]
 pub fn ray_box(origin: &Vec3, inv: &Vec3, lo: &Vec3, hi: &Vec3, pad: f64) -> Option<(f64, f64)> {
     let (mut t0, mut t1) = (f64::NEG_INFINITY, f64::INFINITY);
     for c in 0..3 {
