@@ -518,12 +518,26 @@ test('speed: query work per frame of each view, in the browser and natively; fig
           return (performance.now() - t0) / n;
         };
         // In the pool of workers, as the view draws it (send to the last share back, and the rows put together).
-        const pooled = async (d, n) => {
-          await window.playground.core.renderAsync(d);
+        // Each worker keeps every shape's hits and casts again only what changed: each picture here follows
+        // a change made by `change(d, i)` (the camera: every shape; a ball: the metaballs; a control point: the patch).
+        const pooled = async (base, change, n) => {
+          await window.playground.core.renderAsync(change(base, -1));
           const t0 = performance.now();
           let workers = 0;
-          for (let i = 0; i < n; i++) workers = (await window.playground.core.renderAsync(d)).workers;
+          for (let i = 0; i < n; i++) workers = (await window.playground.core.renderAsync(change(base, i))).workers;
           return { ms: (performance.now() - t0) / n, workers };
+        };
+        const nudge = (x, i) => x + 1e-3 * ((i % 2) + 1);
+        const moveCamera = (d, i) => ({ ...d, camera: { ...d.camera, eye: d.camera.eye.map((x, k) => (k === 0 ? nudge(x, i) : x)) } });
+        const moveBall = (d, i) => {
+          const e = structuredClone(d);
+          e.shapes.blobs.balls[0].center[0] = nudge(e.shapes.blobs.balls[0].center[0], i);
+          return e;
+        };
+        const movePoint = (d, i) => {
+          const e = structuredClone(d);
+          e.shapes.patch.points[1][1][2] = nudge(e.shapes.patch.points[1][1][2], i);
+          return e;
         };
         // A whole drag frame on the page's thread: queries, marching cubes, three.js (the pictures are the workers').
         const v = window.playground.view();
@@ -538,14 +552,18 @@ test('speed: query work per frame of each view, in the browser and natively; fig
           if (st.current && st.overlays) break;
           await new Promise((r) => setTimeout(r, 50));
         }
-        const pool_shapes = await pooled(sized(noQueries, 512), 10);
-        const pool_answers = await pooled(sized(doc, 512), 5);
+        const full = await pooled(sized(noQueries, 512), moveCamera, 6);
+        const ball = await pooled(sized(noQueries, 512), moveBall, 10);
+        const point = await pooled(sized(noQueries, 512), movePoint, 6);
+        const answers = await pooled(sized(doc, 512), moveCamera, 4);
         return {
           ms_512: time(sized(doc, 512), 3),
           ms_512_no_overlays: time(sized(noQueries, 512), 3),
-          pool_512_no_overlays_ms: pool_shapes.ms,
-          pool_512_ms: pool_answers.ms,
-          workers: pool_shapes.workers,
+          pool_512_ms: answers.ms,
+          pool_512_no_overlays_ms: full.ms,
+          pool_512_ball_drag_ms: ball.ms,
+          pool_512_patch_drag_ms: point.ms,
+          workers: full.workers,
           drag_frame_ms,
         };
       });
@@ -579,8 +597,10 @@ test('speed: query work per frame of each view, in the browser and natively; fig
   if (rt)
     console.log(
       `fig8 ray traced by the core in wasm, 512x512: on the page's thread ${rt.ms_512.toFixed(1)} ms (${rt.ms_512_no_overlays.toFixed(1)} ms without overlays); ` +
-        `in the pool of ${rt.workers} workers ${rt.pool_512_ms.toFixed(1)} ms (${rt.pool_512_no_overlays_ms.toFixed(1)} ms without overlays, ${(1000 / rt.pool_512_no_overlays_ms).toFixed(1)} pictures a second); ` +
-        `page's drag frame ${rt.drag_frame_ms.toFixed(1)} ms`,
+        `in the pool of ${rt.workers} workers, shapes only: ${rt.pool_512_no_overlays_ms.toFixed(1)} ms after a camera move (every shape cast), ` +
+        `${rt.pool_512_ball_drag_ms.toFixed(1)} ms after a ball moved (${(1000 / rt.pool_512_ball_drag_ms).toFixed(1)} pictures a second), ` +
+        `${rt.pool_512_patch_drag_ms.toFixed(1)} ms after a control point moved (${(1000 / rt.pool_512_patch_drag_ms).toFixed(1)} a second); ` +
+        `with the answers ${rt.pool_512_ms.toFixed(1)} ms after a camera move; page's drag frame ${rt.drag_frame_ms.toFixed(1)} ms`,
     );
   console.log(`wasm module ${report.wasm_bytes} bytes, page JS ${report.js_bytes} bytes`);
   // The speed itself is recorded in BENCHMARKS.md, not asserted here.

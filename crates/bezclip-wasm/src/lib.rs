@@ -187,16 +187,25 @@ pub fn render(doc: &str) -> Result<Vec<u8>, Refused> {
     Ok(bezclip::render::render(&scene, 1).0.rgb)
 }
 
+thread_local! {
+    /// The module's renderer: each shape's hits kept between pictures.
+    static RENDERER: std::cell::RefCell<bezclip::render::Renderer> = std::cell::RefCell::new(bezclip::render::Renderer::new());
+}
+
 /// The rows `part` of `parts` of [`render`]'s picture (bands of
 /// [`render_band_rows`] rows, `part` modulo `parts`; the other rows black),
-/// for several workers sharing one picture.
+/// for several workers sharing one picture. The module keeps each shape's
+/// hits ([`bezclip::render::Renderer`]): the next call casts rays only
+/// against the shapes that changed (all of them after a change of camera,
+/// size, tolerance or share).
 #[wasm_bindgen]
 pub fn render_share(doc: &str, part: usize, parts: usize) -> Result<Vec<u8>, Refused> {
     if parts == 0 || part >= parts {
         return Err(Refused(format!("render_share: part must be below parts, and parts at least 1 (got part {part} of {parts})")));
     }
     let scene = bezclip::render::parse_scene(doc).map_err(|e| Refused(e.lines().join("\n")))?;
-    Ok(bezclip::render::render_share(&scene, 1, bezclip::render::RowShare { part, parts }).0.rgb)
+    let share = bezclip::render::RowShare { part, parts };
+    Ok(RENDERER.with(|r| r.borrow_mut().render_share(&scene, 1, share).0.rgb))
 }
 
 /// How many rows make one band of [`render_share`].

@@ -290,7 +290,16 @@ enum Target<'a> {
     Other(&'a Shape),
 }
 
-impl Target<'_> {
+impl<'a> Target<'a> {
+    /// A shape ready for primary rays (a surface cut into ray pieces).
+    fn new(shape: &'a Shape) -> Self {
+        match shape {
+            Shape::Surface(s) => Target::Surface(PreparedSurface::for_many_rays(s)),
+            Shape::TriangleMesh(m) => Target::Mesh(PreparedMesh::new(m)),
+            _ => Target::Other(shape),
+        }
+    }
+
     /// The first hit, which may be missing when it lies beyond `nearer`
     /// (the distance of a hit already found on another shape).
     fn first_hit(
@@ -353,63 +362,165 @@ pub fn render_share(scene: &Scene, threads: usize, share: RowShare) -> (Image, R
     let doc = &scene.document;
     let cam = &scene.camera;
     let opts = QueryOptions::with_tolerance(doc.tolerance);
-    // Surfaces last: the nearest hit of the other shapes (closed forms,
-    // meshes, metaballs: cheaper a ray) lets them skip patches behind it.
-    let mut targets: Vec<(Target, [f64; 3])> = Vec::new();
-    let mut surfaces: Vec<(Target, [f64; 3])> = Vec::new();
+    let targets: Vec<(Target, [f64; 3])> = targets_of(doc).into_iter().map(|(_, shape, colour)| (Target::new(shape), colour)).collect();
+    let (w, h) = (cam.width, cam.height);
+    let mut rgb = vec![0u8; w * h * 3];
+    let mut depth = vec![f64::INFINITY; w * h];
+    let slots: Vec<RowSlot> =
+        rgb.chunks_mut(3 * w).zip(depth.chunks_mut(w)).enumerate().filter(|(j, _)| share.owns(*j)).map(|(j, (r, d))| (j, r, d)).collect();
+    let mut stats = cast(slots, threads, cam, &targets, &opts);
+    let mut img = Image { width: w, height: h, rgb };
+    stats.overlays = draw_overlays(scene, &mut img, &depth, share, &opts);
+    (img, stats)
+}
+
+/// The 3D shapes a picture shows, with their names and colours (by their
+/// place among the document's shapes), surfaces last: the nearest hit of
+/// the other shapes (closed forms, meshes, metaballs: cheaper a ray) lets
+/// them skip patches behind it.
+fn targets_of(doc: &Document) -> Vec<(&String, &Shape, [f64; 3])> {
+    let mut targets = Vec::new();
+    let mut surfaces = Vec::new();
     for (k, (name, shape)) in doc.shapes.iter().enumerate() {
         if doc.dim_of.get(name) != Some(&3) {
             continue;
         }
         let colour = PALETTE[k % PALETTE.len()];
         match shape {
-            Shape::Surface(s) if !s.patches.is_empty() => surfaces.push((Target::Surface(PreparedSurface::for_many_rays(s)), colour)),
-            Shape::TriangleMesh(m) => targets.push((Target::Mesh(PreparedMesh::new(m)), colour)),
-            Shape::Metaballs(_) | Shape::Sphere(_) | Shape::Plane(_) => targets.push((Target::Other(shape), colour)),
+            Shape::Surface(s) if !s.patches.is_empty() => surfaces.push((name, shape, colour)),
+            Shape::TriangleMesh(_) | Shape::Metaballs(_) | Shape::Sphere(_) | Shape::Plane(_) => targets.push((name, shape, colour)),
             _ => {}
         }
     }
     targets.append(&mut surfaces);
-    let (w, h) = (cam.width, cam.height);
-    let mut rgb = vec![0u8; w * h * 3];
-    let mut depth = vec![f64::INFINITY; w * h];
-    let threads = if threads == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { threads }.clamp(1, h);
-    let light = {
-        let (r, u, f, _) = cam.frame();
-        math::normalize(&math::add_scaled(&math::add_scaled(&math::scale(&f, -1.0), &u, 0.6), &r, -0.4))
+    targets
+}
+
+/// The light's direction: over the viewer's shoulder.
+fn light_of(cam: &Camera) -> Vec3 {
+    let (r, u, f, _) = cam.frame();
+    math::normalize(&math::add_scaled(&math::add_scaled(&math::scale(&f, -1.0), &u, 0.6), &r, -0.4))
+}
+
+/// Casts the primary rays of the rows in `slots` against `targets` with
+/// `threads` threads (0: all cores; bands of [`BAND`] rows dealt out round
+/// robin), writing each pixel's shaded nearest hit and depth.
+fn cast(slots: Vec<RowSlot>, threads: usize, cam: &Camera, targets: &[(Target, [f64; 3])], opts: &QueryOptions) -> RenderStats {
+    let threads = if threads == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { threads }.clamp(1, cam.height);
+    let light = light_of(cam);
+    let mut per_thread: Vec<Vec<RowSlot>> = (0..threads).map(|_| Vec::new()).collect();
+    for (k, slot) in slots.into_iter().enumerate() {
+        per_thread[(k / BAND) % threads].push(slot);
+    }
+    let w = cam.width;
+    // One thread renders inline: no thread is spawned (WebAssembly has none).
+    let results: Vec<RenderStats> = if threads == 1 {
+        per_thread.into_iter().map(|rows| render_rows(rows, w, cam, targets, opts, &light)).collect()
+    } else {
+        std::thread::scope(|s| {
+            let handles: Vec<_> = per_thread
+                .into_iter()
+                .map(|rows| {
+                    let light = &light;
+                    s.spawn(move || render_rows(rows, w, cam, targets, opts, light))
+                })
+                .collect();
+            handles.into_iter().map(|h| h.join().unwrap_or_default()).collect()
+        })
     };
     let mut stats = RenderStats::default();
-    {
-        let mut per_thread: Vec<Vec<RowSlot>> = (0..threads).map(|_| Vec::new()).collect();
-        let mine = rgb.chunks_mut(3 * w).zip(depth.chunks_mut(w)).enumerate().filter(|(j, _)| share.owns(*j));
-        for (k, (j, (row, drow))) in mine.enumerate() {
-            per_thread[(k / BAND) % threads].push((j, row, drow));
-        }
-        // One thread renders inline: no thread is spawned (WebAssembly has none).
-        let results: Vec<RenderStats> = if threads == 1 {
-            per_thread.into_iter().map(|rows| render_rows(rows, w, cam, &targets, &opts, &light)).collect()
-        } else {
-            std::thread::scope(|s| {
-                let handles: Vec<_> = per_thread
-                    .into_iter()
-                    .map(|rows| {
-                        let targets = &targets;
-                        let (opts, light) = (&opts, &light);
-                        s.spawn(move || render_rows(rows, w, cam, targets, opts, light))
-                    })
-                    .collect();
-                handles.into_iter().map(|h| h.join().unwrap_or_default()).collect()
-            })
-        };
-        for r in results {
-            stats.rays += r.rays;
-            stats.hits += r.hits;
-            stats.failed += r.failed;
-        }
+    for r in results {
+        stats.rays += r.rays;
+        stats.hits += r.hits;
+        stats.failed += r.failed;
     }
-    let mut img = Image { width: w, height: h, rgb };
-    stats.overlays = draw_overlays(scene, &mut img, &depth, share, &opts);
-    (img, stats)
+    stats
+}
+
+/// One shape's first hits on the rows of a share, kept by a [`Renderer`]:
+/// the shape as it was cast, its colour, and per pixel the shaded hit and
+/// its depth (+inf where the ray misses it).
+struct Layer {
+    shape: Shape,
+    colour: [f64; 3],
+    rgb: Vec<u8>,
+    depth: Vec<f64>,
+    stats: RenderStats,
+}
+
+/// A renderer that keeps each shape's hits between pictures of a changing
+/// scene (the playground's workers, one per share): a picture recasts only
+/// the shapes that changed since the last one (all of them when the
+/// camera, the size, the tolerance or the share changed) and puts every
+/// shape's kept hits together, nearest first. Its pictures are
+/// [`render_share`]'s.
+#[derive(Default)]
+pub struct Renderer {
+    setting: Option<(Camera, f64, RowShare)>,
+    layers: BTreeMap<String, Layer>,
+}
+
+impl Renderer {
+    /// A renderer with nothing kept.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The rows of `share` of the scene's picture (see [`render_share`]),
+    /// with `threads` threads (0: all cores). `stats.rays` counts the rays
+    /// cast for this picture: those of the shapes that changed.
+    pub fn render_share(&mut self, scene: &Scene, threads: usize, share: RowShare) -> (Image, RenderStats) {
+        let doc = &scene.document;
+        let cam = &scene.camera;
+        let opts = QueryOptions::with_tolerance(doc.tolerance);
+        let setting = Some((*cam, doc.tolerance, share));
+        if self.setting != setting {
+            self.layers.clear();
+            self.setting = setting;
+        }
+        let (w, h) = (cam.width, cam.height);
+        let rows: Vec<usize> = (0..h).filter(|&j| share.owns(j)).collect();
+        let targets = targets_of(doc);
+        self.layers.retain(|name, _| targets.iter().any(|(n, _, _)| *n == name));
+        let mut stats = RenderStats::default();
+        for (name, shape, colour) in &targets {
+            if self.layers.get(*name).is_some_and(|l| l.shape == **shape && l.colour == *colour) {
+                continue;
+            }
+            let mut rgb = vec![0u8; rows.len() * w * 3];
+            let mut depth = vec![f64::INFINITY; rows.len() * w];
+            let slots: Vec<RowSlot> =
+                rows.iter().zip(rgb.chunks_mut(3 * w).zip(depth.chunks_mut(w))).map(|(&j, (r, d))| (j, r, d)).collect();
+            let cast_stats = cast(slots, threads, cam, &[(Target::new(shape), *colour)], &opts);
+            stats.rays += cast_stats.rays;
+            self.layers.insert((*name).clone(), Layer { shape: (*shape).clone(), colour: *colour, rgb, depth, stats: cast_stats });
+        }
+        // Nearest first, in the targets' order (as one cast of them all).
+        let layers: Vec<&Layer> = targets.iter().filter_map(|(name, _, _)| self.layers.get(*name)).collect();
+        let mut rgb = vec![0u8; w * h * 3];
+        let mut depth = vec![f64::INFINITY; w * h];
+        for (k, &j) in rows.iter().enumerate() {
+            for i in 0..w {
+                let (mut best, mut px) = (f64::INFINITY, BACKGROUND);
+                for l in &layers {
+                    let d = l.depth[k * w + i];
+                    if d < best {
+                        best = d;
+                        px.copy_from_slice(&l.rgb[3 * (k * w + i)..3 * (k * w + i) + 3]);
+                    }
+                }
+                if best < f64::INFINITY {
+                    stats.hits += 1;
+                }
+                depth[j * w + i] = best;
+                rgb[3 * (j * w + i)..3 * (j * w + i) + 3].copy_from_slice(&px);
+            }
+        }
+        stats.failed = layers.iter().map(|l| l.stats.failed).sum();
+        let mut img = Image { width: w, height: h, rgb };
+        stats.overlays = draw_overlays(scene, &mut img, &depth, share, &opts);
+        (img, stats)
+    }
 }
 
 /// Primary rays of one thread's rows: each pixel's nearest hit, shaded, and its depth.
@@ -583,9 +694,9 @@ mod tests {
         "shapes": {
           "patch": {"type": "bezier_surface", "points": [[[-1, -1, 0], [-1, 1, 0.3]], [[1, -1, 0.2], [1, 1, 0]]]},
           "blob": {"type": "metaballs", "balls": [{"center": [0, 0, 0.2], "radius": 0.9}]},
-          "ball": {"type": "sphere", "center": [0.8, -0.6, 0.4], "radius": 0.25}},
+          "zball": {"type": "sphere", "center": [0.8, -0.6, 0.4], "radius": 0.25}},
         "queries": [{"id": "cut", "op": "intersect", "a": "patch", "b": "blob"},
-                    {"id": "gap", "op": "distance", "a": "patch", "b": "ball"}],
+                    {"id": "gap", "op": "distance", "a": "patch", "b": "zball"}],
         "camera": {"eye": [2.5, -3, 2.5], "look_at": [0, 0, 0.1], "width": 61, "height": 43}}"#;
 
     #[test]
@@ -611,6 +722,53 @@ mod tests {
             }
             assert_eq!(joined, whole.rgb, "{parts} parts");
         }
+    }
+
+    #[test]
+    fn a_renderer_recasts_only_what_changed_and_draws_render_share_s_picture() {
+        let mut renderer = Renderer::new();
+        let share = RowShare { part: 1, parts: 2 };
+        // Each change made to the scene before it.
+        let changes: [&dyn Fn(&str) -> String; 6] = [
+            &|s| s.to_string(),
+            // The ball moved: only the metaballs are cast again.
+            &|s| s.replace("[0, 0, 0.2], \"radius\": 0.9", "[0.2, -0.1, 0.3], \"radius\": 0.9"),
+            // Its radius too.
+            &|s| s.replace("\"radius\": 0.9", "\"radius\": 1.2"),
+            // A control point of the patch: the patch is cast again.
+            &|s| s.replace("[1, -1, 0.2]", "[1, -1, 0.6]"),
+            // The camera: everything.
+            &|s| s.replace("\"eye\": [2.5, -3, 2.5]", "\"eye\": [2.4, -3.1, 2.6]"),
+            // The sphere gone (and its query; the last shape by name, so
+            // that the others keep their colours).
+            &|s| {
+                s.replace(",\n          \"zball\": {\"type\": \"sphere\", \"center\": [0.8, -0.6, 0.4], \"radius\": 0.25}}", "}")
+                    .replace(",\n                    {\"id\": \"gap\", \"op\": \"distance\", \"a\": \"patch\", \"b\": \"zball\"}", "")
+            },
+        ];
+        let mut scenes = Vec::new();
+        for change in changes {
+            let next = change(scenes.last().map_or(SCENE, |s: &String| s.as_str()));
+            assert!(scenes.last() != Some(&next) || scenes.is_empty(), "a change that changes nothing: {next}");
+            scenes.push(next);
+        }
+        let mut rays = Vec::new();
+        for (k, text) in scenes.iter().enumerate() {
+            let scene = parse_scene(text).unwrap_or_else(|e| panic!("scene {k}: {e:?}"));
+            if k == 5 {
+                assert!(!scene.document.shapes.contains_key("zball"));
+            }
+            let (kept, st) = renderer.render_share(&scene, 1, share);
+            let (fresh, full) = render_share(&scene, 2, share);
+            assert_eq!(kept, fresh, "scene {k}");
+            assert_eq!((st.hits, st.failed, st.overlays), (full.hits, full.failed, full.overlays), "scene {k}");
+            rays.push(st.rays);
+        }
+        // Pixels of the share: every shape cast for the first picture and
+        // after the camera moved, one of the three when one changed, none
+        // when one was removed.
+        let pixels = 61 * (0..43).filter(|&j| share.owns(j)).count() as u64;
+        assert_eq!(rays, vec![3 * pixels, pixels, pixels, pixels, 3 * pixels, 0]);
     }
 
     #[test]
