@@ -770,11 +770,21 @@ impl TensorBasis {
 
     /// (p, ∂p/∂u, ∂p/∂v) of the row-major net `c` of the basis's degrees.
     pub fn eval_with_gradient(&self, c: &[f64]) -> (f64, f64, f64) {
-        let nv = self.bv.len();
+        // Rows of bicubic nets at a constant length (the loops unrolled).
+        match self.bv.len() {
+            4 => self.eval_rows(c, 4),
+            nv => self.eval_rows(c, nv),
+        }
+    }
+
+    /// [`TensorBasis::eval_with_gradient`] with rows of `nv` coefficients.
+    #[inline(always)]
+    fn eval_rows(&self, c: &[f64], nv: usize) -> (f64, f64, f64) {
+        let (bv, dv) = (&self.bv[..nv], &self.dv[..nv]);
         let (mut p, mut pu, mut pv) = (0.0, 0.0, 0.0);
         for ((row, bu), du) in c.chunks_exact(nv).zip(&self.bu).zip(&self.du) {
             let (mut r, mut rv) = (0.0, 0.0);
-            for ((x, bv), dv) in row.iter().zip(&self.bv).zip(&self.dv) {
+            for ((x, bv), dv) in row.iter().zip(bv).zip(dv) {
                 r += bv * x;
                 rv += dv * x;
             }
