@@ -205,7 +205,7 @@ pub fn render_share(doc: &str, part: usize, parts: usize) -> Result<Vec<u8>, Ref
     }
     let scene = bezclip::render::parse_scene(doc).map_err(|e| Refused(e.lines().join("\n")))?;
     let share = bezclip::render::RowShare { part, parts };
-    Ok(RENDERER.with(|r| r.borrow_mut().render_share(&scene, 1, share).0.rgb))
+    Ok(RENDERER.with(|r| r.borrow_mut().render_share(&scene, share).0.rgb))
 }
 
 /// How many rows make one band of [`render_share`].

@@ -439,21 +439,36 @@ fn cast(slots: Vec<RowSlot>, threads: usize, cam: &Camera, targets: &[(Target, [
 
 /// One shape's first hits on the rows of a share, kept by a [`Renderer`]:
 /// the shape as it was cast, its colour, and per pixel the shaded hit and
-/// its depth (+inf where the ray misses it).
+/// its depth (+inf where the ray misses it). A surface's rays stop at the
+/// other shapes' nearest hit (`limit`, a depth; +inf: not stopped): where
+/// it found no hit before its limit it may have one behind.
 struct Layer {
     shape: Shape,
     colour: [f64; 3],
     rgb: Vec<u8>,
     depth: Vec<f64>,
-    stats: RenderStats,
+    limit: Vec<f64>,
+    failed: u64,
+}
+
+impl Layer {
+    /// Whether the pixel's entry must be cast again now that the other
+    /// shapes' nearest hit there is at depth `nearer`: its ray stopped
+    /// short of that without a hit.
+    fn stale(&self, px: usize, nearer: f64) -> bool {
+        let limit = self.limit[px];
+        limit < nearer && self.depth[px] > limit
+    }
 }
 
 /// A renderer that keeps each shape's hits between pictures of a changing
-/// scene (the playground's workers, one per share): a picture recasts only
-/// the shapes that changed since the last one (all of them when the
-/// camera, the size, the tolerance or the share changed) and puts every
-/// shape's kept hits together, nearest first. Its pictures are
-/// [`render_share`]'s.
+/// scene (each worker of the playground's pool has one): a picture casts
+/// rays only against the shapes that changed since the last one (all of
+/// them when the camera, the size, the tolerance or the share changed),
+/// and puts every shape's kept hits together, nearest first. Surfaces are
+/// cast last, their rays stopping at the other shapes' nearest hit (a
+/// moved ball then uncovers pixels of a patch that are cast again). Its
+/// pictures are [`render_share`]'s. One thread.
 #[derive(Default)]
 pub struct Renderer {
     setting: Option<(Camera, f64, RowShare)>,
@@ -466,10 +481,10 @@ impl Renderer {
         Self::default()
     }
 
-    /// The rows of `share` of the scene's picture (see [`render_share`]),
-    /// with `threads` threads (0: all cores). `stats.rays` counts the rays
-    /// cast for this picture: those of the shapes that changed.
-    pub fn render_share(&mut self, scene: &Scene, threads: usize, share: RowShare) -> (Image, RenderStats) {
+    /// The rows of `share` of the scene's picture (see [`render_share`]).
+    /// `stats.rays` counts the rays cast for this picture (one per pixel
+    /// and shape cast again).
+    pub fn render_share(&mut self, scene: &Scene, share: RowShare) -> (Image, RenderStats) {
         let doc = &scene.document;
         let cam = &scene.camera;
         let opts = QueryOptions::with_tolerance(doc.tolerance);
@@ -480,20 +495,56 @@ impl Renderer {
         }
         let (w, h) = (cam.width, cam.height);
         let rows: Vec<usize> = (0..h).filter(|&j| share.owns(j)).collect();
+        let pixels = rows.len() * w;
         let targets = targets_of(doc);
         self.layers.retain(|name, _| targets.iter().any(|(n, _, _)| *n == name));
+        let (rays, light) = (cam.rays(), light_of(cam));
         let mut stats = RenderStats::default();
+        let mut qs = QueryStats::default();
+        // The nearest depth of the shapes that are not surfaces, per pixel.
+        let mut nearer = vec![f64::INFINITY; pixels];
         for (name, shape, colour) in &targets {
-            if self.layers.get(*name).is_some_and(|l| l.shape == **shape && l.colour == *colour) {
-                continue;
+            let surface = matches!(shape, Shape::Surface(_));
+            let kept = self.layers.get(*name).is_some_and(|l| l.shape == **shape && l.colour == *colour);
+            if !kept {
+                let layer = Layer {
+                    shape: (*shape).clone(),
+                    colour: *colour,
+                    rgb: vec![0u8; 3 * pixels],
+                    depth: vec![f64::INFINITY; pixels],
+                    limit: vec![f64::INFINITY; pixels],
+                    failed: 0,
+                };
+                self.layers.insert((*name).clone(), layer);
             }
-            let mut rgb = vec![0u8; rows.len() * w * 3];
-            let mut depth = vec![f64::INFINITY; rows.len() * w];
-            let slots: Vec<RowSlot> =
-                rows.iter().zip(rgb.chunks_mut(3 * w).zip(depth.chunks_mut(w))).map(|(&j, (r, d))| (j, r, d)).collect();
-            let cast_stats = cast(slots, threads, cam, &[(Target::new(shape), *colour)], &opts);
-            stats.rays += cast_stats.rays;
-            self.layers.insert((*name).clone(), Layer { shape: (*shape).clone(), colour: *colour, rgb, depth, stats: cast_stats });
+            let layer = self.layers.get_mut(*name).expect("inserted above");
+            let target = if kept && !surface { None } else { Some(Target::new(shape)) };
+            for (k, &j) in rows.iter().enumerate() {
+                for i in 0..w {
+                    let px = k * w + i;
+                    let cast = !kept || (surface && layer.stale(px, nearer[px]));
+                    if let (true, Some(t)) = (cast, &target) {
+                        let ray = rays.ray(i, j);
+                        let cos = math::dot(&ray.direction, &rays.forward);
+                        let limit = if surface { nearer[px] } else { f64::INFINITY };
+                        stats.rays += 1;
+                        let (depth, rgb) = match t.first_hit(&ray, limit / cos, &opts, &mut qs) {
+                            Ok(Some(hit)) => (hit.distance * cos, shade(&hit, colour, &light)),
+                            Ok(None) => (f64::INFINITY, BACKGROUND),
+                            Err(_) => {
+                                layer.failed += 1;
+                                (f64::INFINITY, BACKGROUND)
+                            }
+                        };
+                        layer.depth[px] = depth;
+                        layer.limit[px] = limit;
+                        layer.rgb[3 * px..3 * px + 3].copy_from_slice(&rgb);
+                    }
+                    if !surface {
+                        nearer[px] = nearer[px].min(layer.depth[px]);
+                    }
+                }
+            }
         }
         // Nearest first, in the targets' order (as one cast of them all).
         let layers: Vec<&Layer> = targets.iter().filter_map(|(name, _, _)| self.layers.get(*name)).collect();
@@ -516,7 +567,7 @@ impl Renderer {
                 rgb[3 * (j * w + i)..3 * (j * w + i) + 3].copy_from_slice(&px);
             }
         }
-        stats.failed = layers.iter().map(|l| l.stats.failed).sum();
+        stats.failed = layers.iter().map(|l| l.failed).sum();
         let mut img = Image { width: w, height: h, rgb };
         stats.overlays = draw_overlays(scene, &mut img, &depth, share, &opts);
         (img, stats)
@@ -758,17 +809,22 @@ mod tests {
             if k == 5 {
                 assert!(!scene.document.shapes.contains_key("zball"));
             }
-            let (kept, st) = renderer.render_share(&scene, 1, share);
+            let (kept, st) = renderer.render_share(&scene, share);
             let (fresh, full) = render_share(&scene, 2, share);
             assert_eq!(kept, fresh, "scene {k}");
             assert_eq!((st.hits, st.failed, st.overlays), (full.hits, full.failed, full.overlays), "scene {k}");
             rays.push(st.rays);
         }
         // Pixels of the share: every shape cast for the first picture and
-        // after the camera moved, one of the three when one changed, none
-        // when one was removed.
+        // after the camera moved; one of the three when one changed, and
+        // the patch's pixels that the moved ball or the removed sphere
+        // uncovered (the patch's rays had stopped at them): a few, not none.
         let pixels = 61 * (0..43).filter(|&j| share.owns(j)).count() as u64;
-        assert_eq!(rays, vec![3 * pixels, pixels, pixels, pixels, 3 * pixels, 0]);
+        let uncovered = |r: u64, cast: u64| r > cast && r < cast + pixels / 20;
+        assert_eq!((rays[0], rays[4]), (3 * pixels, 3 * pixels), "{rays:?}");
+        assert!(uncovered(rays[1], pixels) && uncovered(rays[5], 0), "{rays:?}");
+        // The larger ball covers more of the patch: nothing uncovered; the patch alone.
+        assert_eq!((rays[2], rays[3]), (pixels, pixels), "{rays:?}");
     }
 
     #[test]
