@@ -348,8 +348,8 @@ pub fn basis_into(n: usize, t: f64, b: &mut [f64]) {
 /// B_i^r = (1 - t) B_i^{r-1} + t B_{i-1}^{r-1} (any real t; every term
 /// in \[0, 1\] for t in \[0, 1\]).
 pub fn basis_with_derivative(n: usize, t: f64) -> (Coeffs, Coeffs) {
-    let mut b: Coeffs = smallvec::smallvec![0.0; n + 1];
-    let mut d: Coeffs = smallvec::smallvec![0.0; n + 1];
+    let zeros = || if n < 16 { Coeffs::from_buf_and_len([0.0; 16], n + 1) } else { Coeffs::from_elem(0.0, n + 1) };
+    let (mut b, mut d) = (zeros(), zeros());
     if n == 0 {
         b[0] = 1.0;
     } else {
