@@ -1328,6 +1328,25 @@ fn prop_point_extrema() {
     f.finish();
 }
 
+/// The point distance alone on many more random cases (4,500: three query
+/// points for each of 1,500 curves, near ends, on and off the curve), every
+/// answer against the dense reference.
+#[test]
+fn prop_point_distance_many() {
+    let mut rng = ChaCha8Rng::seed_from_u64(2002);
+    let mut f = Failures::new("prop_point_distance_many");
+    for i in 0..1500 {
+        let c = random_curve(&mut rng);
+        let curve = c.to_kernel();
+        let s = sample(&c);
+        for _ in 0..3 {
+            let q = random_query_point(&mut rng, &c);
+            f.case(|| format!("case {i} q {q:?}; {}", describe(&c)), check_point_distance(&c, &curve, &s, &q));
+        }
+    }
+    f.finish();
+}
+
 #[test]
 fn prop_sphere_intersect() {
     let mut rng = ChaCha8Rng::seed_from_u64(1003);
