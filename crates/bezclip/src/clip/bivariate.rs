@@ -512,21 +512,21 @@ fn preconditioner(j: &[[f64; 2]; 2]) -> Option<[[f64; 2]; 2]> {
 /// |a|·tf + |b|·tg plus the roundoff of forming it.
 fn clip_round(cell: &Cell, tf: f64, tg: f64, pre: Option<&[[f64; 2]; 2]>, in_u: bool) -> Option<(f64, f64)> {
     let env = |p: &Bernstein2| if in_u { p.u_envelope() } else { p.v_envelope() };
-    let (mut flo, mut fhi) = env(&cell.f);
-    let mut out = clip_envelope(&mut flo, &mut fhi, tf)?;
-    let (mut glo, mut ghi) = env(&cell.g);
-    out = intersect(out, clip_envelope(&mut glo, &mut ghi, tg)?)?;
+    let (flo, fhi) = env(&cell.f);
+    let mut out = clip_envelope(&flo, &fhi, tf)?;
+    let (glo, ghi) = env(&cell.g);
+    out = intersect(out, clip_envelope(&glo, &ghi, tg)?)?;
     if let Some(m) = pre {
         let (fm, gm) = (cell.f.max_abs(), cell.g.max_abs());
         for row in m {
             let (a, b) = (row[0], row[1]);
             let t = a.abs() * tf + b.abs() * tg + 2.0 * f64::EPSILON * (a.abs() * fm + b.abs() * gm);
-            let (mut lo, mut hi) = if in_u {
+            let (lo, hi) = if in_u {
                 Bernstein2::combined_u_envelope(a, &cell.f, b, &cell.g)
             } else {
                 Bernstein2::combined_v_envelope(a, &cell.f, b, &cell.g)
             };
-            out = intersect(out, clip_envelope(&mut lo, &mut hi, t)?)?;
+            out = intersect(out, clip_envelope(&lo, &hi, t)?)?;
         }
     }
     Some(out)
@@ -549,33 +549,16 @@ fn intersect(a: (f64, f64), b: (f64, f64)) -> Option<(f64, f64)> {
 /// The net projects onto the points (k/K, y) with `lo[k] <= y <= hi[k]`
 /// (K = len - 1); their hull at x spans \[L(x), U(x)\], L the convex lower
 /// chain of the `lo` points and U the concave upper chain of the `hi`
-/// points. It meets the band where L(x) <= tol and U(x) >= -tol. Each set is
-/// one interval, found by [`hull::clip_to_band`] on the chain shifted in
-/// place (`lo` and `hi` are overwritten): with
-/// s >= -tol - min lo, every `lo[k] + s` is >= -(tol + s), so the band
-/// |y| <= tol + s clips the shifted lower chain alone, at L(x) + s <= tol + s;
-/// likewise `hi[k] - s` with s >= max hi - tol for the upper chain. (The shift
-/// costs about an ulp of s, which the roundoff tolerance covers.)
-pub fn clip_envelope(lo: &mut [f64], hi: &mut [f64], tol: f64) -> Option<(f64, f64)> {
+/// points. It meets the band where L(x) <= tol and U(x) >= -tol, each one
+/// interval ([`hull::hull_sublevel`]).
+pub fn clip_envelope(lo: &[f64], hi: &[f64], tol: f64) -> Option<(f64, f64)> {
     let (lo_min, lo_max) = coeff_bounds(lo);
     let (hi_min, hi_max) = coeff_bounds(hi);
     if lo_min > tol || hi_max < -tol {
         return None;
     }
-    let a = if lo_max <= tol {
-        (0.0, 1.0)
-    } else {
-        let s = (-tol - lo_min).max(0.0);
-        lo.iter_mut().for_each(|c| *c += s);
-        hull::clip_to_band(lo, tol + s)?
-    };
-    let b = if hi_min >= -tol {
-        (0.0, 1.0)
-    } else {
-        let s = (hi_max - tol).max(0.0);
-        hi.iter_mut().for_each(|c| *c -= s);
-        hull::clip_to_band(hi, tol + s)?
-    };
+    let a = if lo_max <= tol { (0.0, 1.0) } else { hull::hull_sublevel(lo, tol, true)? };
+    let b = if hi_min >= -tol { (0.0, 1.0) } else { hull::hull_sublevel(hi, -tol, false)? };
     intersect(a, b)
 }
 
@@ -744,12 +727,12 @@ mod tests {
     #[test]
     fn envelope_clip_matches_its_definition() {
         // Rows: the lower chain of lo and upper chain of hi against |y| <= tol.
-        let mut lo = [1.0, -1.0, 2.0];
-        let mut hi = [3.0, 0.5, 4.0];
-        let (a, b) = clip_envelope(&mut lo, &mut hi, 0.0).unwrap();
+        let lo = [1.0, -1.0, 2.0];
+        let hi = [3.0, 0.5, 4.0];
+        let (a, b) = clip_envelope(&lo, &hi, 0.0).unwrap();
         // lo chain: (0,1)-(0.5,-1) crosses 0 at 0.25, (0.5,-1)-(1,2) at 2/3.
         assert!((a - 0.25).abs() < 1e-15 && (b - 2.0 / 3.0).abs() < 1e-15, "{a} {b}");
-        assert!(clip_envelope(&mut [1.0, 0.5], &mut [2.0, 3.0], 0.1).is_none());
-        assert_eq!(clip_envelope(&mut [-1.0, -2.0], &mut [1.0, 2.0], 0.0), Some((0.0, 1.0)));
+        assert!(clip_envelope(&[1.0, 0.5], &[2.0, 3.0], 0.1).is_none());
+        assert_eq!(clip_envelope(&[-1.0, -2.0], &[1.0, 2.0], 0.0), Some((0.0, 1.0)));
     }
 }

@@ -151,6 +151,54 @@ fn clip_to_band_pairwise(c: &[f64], band: f64) -> Option<(f64, f64)> {
     }
 }
 
+/// The interval of x ∈ \[0, 1\] where the hull of the control points
+/// (k/n, c_k) reaches y <= `level` (`lower`: where the convex lower chain
+/// is <= level) or y >= `level` (the concave upper chain >= level), or
+/// `None` when no control point does (then neither does the hull): one
+/// side of [`clip_to_band`], which the bivariate envelope clip needs for
+/// each of its chains.
+///
+/// # Panics
+/// For more than 256 coefficients (degree 255; far beyond any query).
+pub fn hull_sublevel(c: &[f64], level: f64, lower: bool) -> Option<(f64, f64)> {
+    assert!(c.len() <= 256, "hull clipping supports degree up to 255");
+    if c.len() > PAIRWISE_MAX {
+        return sublevel(c, &chain(c, lower), level, lower);
+    }
+    // The hull's part on the level's side is the hull of the control points
+    // there and of the points where segments from the others cross the
+    // level (every hull edge is such a segment): its x-extent is theirs.
+    let (mut there, mut others) = ([0u8; PAIRWISE_MAX], [0u8; PAIRWISE_MAX]);
+    let (mut nt, mut no) = (0, 0);
+    for (k, &ck) in c.iter().enumerate() {
+        if (lower && ck <= level) || (!lower && ck >= level) {
+            there[nt] = k as u8;
+            nt += 1;
+        } else {
+            others[no] = k as u8;
+            no += 1;
+        }
+    }
+    if nt == 0 {
+        return None;
+    }
+    let n = (c.len() - 1) as f64;
+    let (mut lo, mut hi) = (there[0] as f64, there[nt - 1] as f64);
+    if no == 0 {
+        return Some((lo / n, hi / n));
+    }
+    for &i in &others[..no] {
+        let (i, ci) = (i as usize, c[i as usize]);
+        for &j in &there[..nt] {
+            let j = j as usize;
+            let x = i as f64 + (ci - level) / (ci - c[j]) * (j as f64 - i as f64);
+            lo = lo.min(x);
+            hi = hi.max(x);
+        }
+    }
+    Some(((lo / n).clamp(0.0, 1.0), (hi / n).clamp(0.0, 1.0)))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -168,6 +216,58 @@ mod tests {
         let (lo, hi) = clip_to_band(&[10.0, 1.0, -1.0], 0.0).unwrap();
         assert!((lo - 0.75).abs() < 1e-15, "{lo}");
         assert!((hi - 10.0 / 11.0).abs() < 1e-15, "{hi}");
+    }
+
+    #[test]
+    fn one_side_of_the_hull_against_a_level() {
+        // Lower chain of (0,10), (0.5,1), (1,-1) reaches y <= 0 from 0.75 on
+        // (the edge (0.5,1)-(1,-1)); the upper chain reaches y >= 0 up to 10/11.
+        let (lo, hi) = hull_sublevel(&[10.0, 1.0, -1.0], 0.0, true).unwrap();
+        assert!((lo - 0.75).abs() < 1e-15 && hi == 1.0, "{lo} {hi}");
+        let (lo, hi) = hull_sublevel(&[10.0, 1.0, -1.0], 0.0, false).unwrap();
+        assert!(lo == 0.0 && (hi - 10.0 / 11.0).abs() < 1e-15, "{lo} {hi}");
+        assert!(hull_sublevel(&[1.0, 0.2, 3.0], 0.1, true).is_none());
+        assert_eq!(hull_sublevel(&[1.0, 0.2, 3.0], 3.0, true), Some((0.0, 1.0)));
+        // Against the hull itself, sampled, on random polygons, both sides,
+        // short (pairwise) and long (chains): x reaches the level where some
+        // segment between two control points does at x.
+        let mut seed = 7u64;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        for len in [2usize, 3, 4, 7, 16, 17, 30] {
+            for _ in 0..100 {
+                let c: Vec<f64> = (0..len).map(|_| rnd()).collect();
+                let level = 0.5 * rnd();
+                let n = (len - 1) as f64;
+                for lower in [true, false] {
+                    let reaches = |x: f64| {
+                        (0..len).any(|i| {
+                            (0..len).any(|j| {
+                                let (xi, xj) = (i as f64 / n, j as f64 / n);
+                                if !(xi <= x && x <= xj) {
+                                    return false;
+                                }
+                                let y = if xi == xj { c[i] } else { c[i] + (c[j] - c[i]) * (x - xi) / (xj - xi) };
+                                if lower {
+                                    y <= level
+                                } else {
+                                    y >= level
+                                }
+                            })
+                        })
+                    };
+                    let got = hull_sublevel(&c, level, lower);
+                    for step in 0..=200 {
+                        let x = step as f64 / 200.0;
+                        let inside = got.is_some_and(|(a, b)| a - 1e-12 <= x && x <= b + 1e-12);
+                        let near_end = got.is_some_and(|(a, b)| (x - a).abs() < 6e-3 || (x - b).abs() < 6e-3);
+                        assert!(inside == reaches(x) || near_end, "{c:?} level {level} lower {lower} at {x}: {got:?}");
+                    }
+                }
+            }
+        }
     }
 
     #[test]

@@ -338,17 +338,17 @@ fn clip_dir(cell: &Cell, m: usize, n: usize, tols: [f64; 2], in_u: bool, a: f64,
     let (mut l, mut h) = (0.0f64, 1.0f64);
     if scale > 0.0 && scale.is_finite() {
         let (a, b) = (a / scale, b / scale);
-        let (mut lo, mut hi) = net_combined_envelope(a, &cell.d1, b, &cell.d2, nv, in_u);
+        let (lo, hi) = net_combined_envelope(a, &cell.d1, b, &cell.d2, nv, in_u);
         let max_e = coeff_bounds(&lo).0.abs().max(coeff_bounds(&hi).1.abs());
         let t = tols[0] * a.abs() + tols[1] * b.abs() + roundoff_of(max_e, m, n);
-        (l, h) = clip_envelope(&mut lo, &mut hi, t)?;
+        (l, h) = clip_envelope(&lo, &hi, t)?;
         if h - l <= STRONG_CLIP {
             return Some((l, h));
         }
     }
     for (d, t) in [(&cell.d1, tols[0]), (&cell.d2, tols[1])] {
-        let (mut lo, mut hi) = net_envelope(d, nv, in_u);
-        let (ld, hd) = clip_envelope(&mut lo, &mut hi, t)?;
+        let (lo, hi) = net_envelope(d, nv, in_u);
+        let (ld, hd) = clip_envelope(&lo, &hi, t)?;
         (l, h) = (l.max(ld), h.min(hd));
     }
     (l <= h).then_some((l, h))
