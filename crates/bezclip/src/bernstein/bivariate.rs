@@ -763,9 +763,11 @@ impl TensorBasis {
     /// The basis of degrees (m, n) at (u, v) (any real u, v).
     #[inline]
     pub fn new(m: usize, n: usize, u: f64, v: f64) -> Self {
-        let (bu, du) = super::basis_with_derivative(m, u);
-        let (bv, dv) = super::basis_with_derivative(n, v);
-        Self { bu, du, bv, dv }
+        let zeros = |len: usize| Coeffs::from_elem(0.0, len);
+        let mut basis = Self { bu: zeros(m + 1), du: zeros(m + 1), bv: zeros(n + 1), dv: zeros(n + 1) };
+        super::basis_with_derivative_into(m, u, &mut basis.bu, &mut basis.du);
+        super::basis_with_derivative_into(n, v, &mut basis.bv, &mut basis.dv);
+        basis
     }
 
     /// (p, ∂p/∂u, ∂p/∂v) of the row-major net `c` of the basis's degrees.

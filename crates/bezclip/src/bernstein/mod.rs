@@ -348,15 +348,24 @@ pub fn basis_into(n: usize, t: f64, b: &mut [f64]) {
 /// B_i^r = (1 - t) B_i^{r-1} + t B_{i-1}^{r-1} (any real t; every term
 /// in \[0, 1\] for t in \[0, 1\]).
 pub fn basis_with_derivative(n: usize, t: f64) -> (Coeffs, Coeffs) {
-    let zeros = || if n < 16 { Coeffs::from_buf_and_len([0.0; 16], n + 1) } else { Coeffs::from_elem(0.0, n + 1) };
-    let (mut b, mut d) = (zeros(), zeros());
-    if n == 0 {
-        b[0] = 1.0;
-    } else {
-        basis_into(n - 1, t, &mut b);
-        derivative_then_raise(n, t, &mut b, &mut d);
-    }
+    let (mut b, mut d) = (Coeffs::from_elem(0.0, n + 1), Coeffs::from_elem(0.0, n + 1));
+    basis_with_derivative_into(n, t, &mut b, &mut d);
     (b, d)
+}
+
+/// [`basis_with_derivative`] into `b` and `d` (each at least n + 1 long;
+/// overwritten).
+///
+/// # Panics
+/// If a slice is shorter than n + 1.
+#[inline]
+pub fn basis_with_derivative_into(n: usize, t: f64, b: &mut [f64], d: &mut [f64]) {
+    if n == 0 {
+        (b[0], d[0]) = (1.0, 0.0);
+    } else {
+        basis_into(n - 1, t, b);
+        derivative_then_raise(n, t, b, d);
+    }
 }
 
 /// The basis of degree n at t with its first and second derivatives, into
