@@ -477,6 +477,38 @@ test('a saved scene loads back identically', async () => {
   }
 });
 
+/**
+ * A real drag of handle `name` with the mouse for 3 s (a move every 16 ms): mouse moves the page takes a second
+ * (each waits for the page to handle it and draw, its 3D canvas included) and, in figure 8, the ray-traced
+ * pictures it paints a second, of the shapes or with the answers (the page's thread answering the queries on every
+ * move, the workers sharing the pictures).
+ */
+async function realDrag(page, name) {
+  const fig8 = await page.evaluate(() => window.playground.view().id === 'fig8-metaballs');
+  const painted = () => { const r = window.playground.view().state().raytraced; return r.shapeFrames + r.answerFrames; };
+  if (fig8) await page.waitForFunction(() => { const r = window.playground.view().state().raytraced; return r.current && r.overlays; }, undefined, { timeout: 30000 });
+  const h = (await page.evaluate(() => window.playground.view().handleScreen())).find((x) => x.name === name);
+  assert.ok(h, `no handle ${name}`);
+  const start = await page.evaluate(() => structuredClone(window.playground.view().scene().shapes));
+  const before = fig8 ? await page.evaluate(painted) : 0;
+  await page.mouse.move(h.x, h.y);
+  await page.mouse.down();
+  const t0 = Date.now();
+  let moves = 0;
+  while (Date.now() - t0 < 3000) {
+    moves++;
+    await page.mouse.move(h.x + 25 * Math.sin(moves / 12), h.y + 12 * (1 - Math.cos(moves / 12)));
+    await page.waitForTimeout(16);
+  }
+  const secs = (Date.now() - t0) / 1000;
+  const after = fig8 ? await page.evaluate(painted) : 0;
+  await page.mouse.up();
+  const end = await page.evaluate(() => window.playground.view().scene().shapes);
+  // The dragged shape is the one that changed.
+  const moved = Object.keys(end).filter((k) => JSON.stringify(end[k]) !== JSON.stringify(start[k]));
+  return { pictures_per_s: (after - before) / secs, moves_per_s: moves / secs, moved };
+}
+
 test('speed: query work per frame of each view, in the browser and natively; figure 8 ray traced', async () => {
   const rows = [];
   for (const id of [...FIG5, ...NEW3D]) {
@@ -505,7 +537,7 @@ test('speed: query work per frame of each view, in the browser and natively; fig
     const nativeMicros = nat.results.reduce((s, r) => s + r.stats.micros, 0);
     const row = { view: id, queries: out.results.length, frames, repeat, browser_ms_per_frame: ms, wasm_us_sum_of_medians: wasmMicros, native_us_sum_of_medians: nativeMicros };
     if (id === 'fig8-metaballs') {
-      // The core ray tracing the scene (metaballs, patch, overlays of the answers) at 512² and at the drag preview's 96².
+      // The core ray tracing the scene (metaballs, patch, overlays of the answers) at 512², on the page's thread and in the pool.
       row.raytrace = await page.evaluate(async () => {
         const doc = window.playground.view().scene();
         const sized = (d, side) => ({ ...d, camera: { ...d.camera, width: side, height: side } });
@@ -568,6 +600,14 @@ test('speed: query work per frame of each view, in the browser and natively; fig
         };
       });
     }
+    if (id === 'fig8-metaballs') {
+      const ball = await realDrag(page, 'blobs.balls[0].center');
+      const point = await realDrag(page, 'patch.points[2][1]');
+      assert.deepEqual(ball.moved, ['blobs'], 'the ball drag moved the metaballs only');
+      assert.deepEqual(point.moved, ['patch'], 'the control point drag moved the patch only');
+      row.raytrace.drag = { ball, point };
+    }
+    if (id === 'teapot') row.drag = await realDrag(page, 'q.at');
     if (id === 'fig9-bounce') {
       const nb = nativeBounce(scene);
       assertClose(await page.evaluate(() => window.playground.view().state().bounces), nb, 1e-9);
@@ -600,8 +640,12 @@ test('speed: query work per frame of each view, in the browser and natively; fig
         `in the pool of ${rt.workers} workers, shapes only: ${rt.pool_512_no_overlays_ms.toFixed(1)} ms after a camera move (every shape cast), ` +
         `${rt.pool_512_ball_drag_ms.toFixed(1)} ms after a ball moved (${(1000 / rt.pool_512_ball_drag_ms).toFixed(1)} pictures a second), ` +
         `${rt.pool_512_patch_drag_ms.toFixed(1)} ms after a control point moved (${(1000 / rt.pool_512_patch_drag_ms).toFixed(1)} a second); ` +
-        `with the answers ${rt.pool_512_ms.toFixed(1)} ms after a camera move; page's drag frame ${rt.drag_frame_ms.toFixed(1)} ms`,
+        `with the answers ${rt.pool_512_ms.toFixed(1)} ms after a camera move; page's drag frame ${rt.drag_frame_ms.toFixed(1)} ms; ` +
+        `real mouse drags: ${rt.drag.ball.pictures_per_s.toFixed(1)} pictures a second dragging a ball, ${rt.drag.point.pictures_per_s.toFixed(1)} dragging a control point ` +
+        `(${rt.drag.ball.moves_per_s.toFixed(1)} and ${rt.drag.point.moves_per_s.toFixed(1)} mouse moves a second)`,
     );
+  const tp = rows.find((r) => r.view === 'teapot')?.drag;
+  if (tp) console.log(`teapot, a real drag of its point: ${tp.moves_per_s.toFixed(1)} mouse moves a second (its queries take ${rows.find((r) => r.view === 'teapot').browser_ms_per_frame.toFixed(1)} ms a frame)`);
   console.log(`wasm module ${report.wasm_bytes} bytes, page JS ${report.js_bytes} bytes`);
   // The speed itself is recorded in BENCHMARKS.md, not asserted here.
 });

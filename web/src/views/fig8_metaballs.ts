@@ -94,8 +94,14 @@ export class Fig8MetaballsView extends Base3DView {
     this.metaballSliders(el, 'blobs', 2);
   }
 
+  /** The metaballs the mesh was made for (it is remade only when they change). */
+  private meshKey = '';
+
   /** The marching-cubes mesh of the core's field samples. */
   private marchingCubes(): void {
+    const key = JSON.stringify(this.balls());
+    if (key === this.meshKey && this.cubes) return;
+    this.meshKey = key;
     const t0 = performance.now();
     const bs = this.balls().balls;
     const lo = [0, 1, 2].map((k) => Math.min(...bs.map((b) => b.center[k] - b.radius)) - 0.05);
