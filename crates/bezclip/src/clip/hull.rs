@@ -182,11 +182,11 @@ pub fn hull_sublevel(c: &[f64], level: f64, lower: bool) -> Option<(f64, f64)> {
     if nt == 0 {
         return None;
     }
+    if no == 0 {
+        return Some((0.0, 1.0)); // Every point (a constant, too) reaches it.
+    }
     let n = (c.len() - 1) as f64;
     let (mut lo, mut hi) = (there[0] as f64, there[nt - 1] as f64);
-    if no == 0 {
-        return Some((lo / n, hi / n));
-    }
     for &i in &others[..no] {
         let (i, ci) = (i as usize, c[i as usize]);
         for &j in &there[..nt] {
@@ -228,6 +228,9 @@ mod tests {
         assert!(lo == 0.0 && (hi - 10.0 / 11.0).abs() < 1e-15, "{lo} {hi}");
         assert!(hull_sublevel(&[1.0, 0.2, 3.0], 0.1, true).is_none());
         assert_eq!(hull_sublevel(&[1.0, 0.2, 3.0], 3.0, true), Some((0.0, 1.0)));
+        // A constant (degree 0) reaches the level everywhere or nowhere.
+        assert_eq!(hull_sublevel(&[0.5], 1.0, true), Some((0.0, 1.0)));
+        assert_eq!(hull_sublevel(&[0.5], 1.0, false), None);
         // Against the hull itself, sampled, on random polygons, both sides,
         // short (pairwise) and long (chains): x reaches the level where some
         // segment between two control points does at x.

@@ -518,12 +518,13 @@ impl Renderer {
                 self.layers.insert((*name).clone(), layer);
             }
             let layer = self.layers.get_mut(*name).expect("inserted above");
-            let target = if kept && !surface { None } else { Some(Target::new(shape)) };
+            // Prepared (a surface cut into ray pieces) at its first ray only.
+            let mut target: Option<Target> = None;
             for (k, &j) in rows.iter().enumerate() {
                 for i in 0..w {
                     let px = k * w + i;
-                    let cast = !kept || (surface && layer.stale(px, nearer[px]));
-                    if let (true, Some(t)) = (cast, &target) {
+                    if !kept || (surface && layer.stale(px, nearer[px])) {
+                        let t = target.get_or_insert_with(|| Target::new(shape));
                         let ray = rays.ray(i, j);
                         let cos = math::dot(&ray.direction, &rays.forward);
                         let limit = if surface { nearer[px] } else { f64::INFINITY };

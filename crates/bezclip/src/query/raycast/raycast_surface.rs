@@ -178,7 +178,7 @@ impl PreparedPatch {
         // d₁ one-signed (beyond its roundoff) proves a miss before d₂ is formed.
         let one_signed = |d: &[f64], t: f64| {
             let (lo, hi) = coeff_bounds(d);
-            let margin = t + net_roundoff(d, self.m, self.n);
+            let margin = t + net_roundoff(lo, hi, self.m, self.n);
             lo > margin || hi < -margin
         };
         let (d1, t1) = self.plane_function(&frame[0], &ray.origin);
@@ -317,9 +317,10 @@ struct Candidate {
     v: [f64; 2],
 }
 
-/// Roundoff of a net's own coefficients (degrees m, n).
-fn net_roundoff(c: &[f64], m: usize, n: usize) -> f64 {
-    roundoff_of(c.iter().fold(0.0f64, |a, x| a.max(x.abs())), m, n)
+/// Roundoff of a net's own coefficients (degrees m, n) from their bounds
+/// `lo`, `hi` (max |c| is max(|lo|, |hi|)).
+fn net_roundoff(lo: f64, hi: f64, m: usize, n: usize) -> f64 {
+    roundoff_of(lo.abs().max(hi.abs()), m, n)
 }
 
 /// Roundoff of coefficients of degrees (m, n) as large as `max_abs`.
@@ -339,8 +340,7 @@ fn clip_dir(cell: &Cell, m: usize, n: usize, tols: [f64; 2], in_u: bool, a: f64,
     if scale > 0.0 && scale.is_finite() {
         let (a, b) = (a / scale, b / scale);
         let (lo, hi) = net_combined_envelope(a, &cell.d1, b, &cell.d2, nv, in_u);
-        let max_e = coeff_bounds(&lo).0.abs().max(coeff_bounds(&hi).1.abs());
-        let t = tols[0] * a.abs() + tols[1] * b.abs() + roundoff_of(max_e, m, n);
+        let t = tols[0] * a.abs() + tols[1] * b.abs() + net_roundoff(coeff_bounds(&lo).0, coeff_bounds(&hi).1, m, n);
         (l, h) = clip_envelope(&lo, &hi, t)?;
         if h - l <= STRONG_CLIP {
             return Some((l, h));
@@ -384,9 +384,8 @@ fn clip_cells(
             }
             let (lo1, hi1) = coeff_bounds(&cell.d1);
             let (lo2, hi2) = coeff_bounds(&cell.d2);
-            // max |c| of a net is max(|min c|, |max c|).
-            let r1 = tols[0] + roundoff_of(lo1.abs().max(hi1.abs()), m, n);
-            let r2 = tols[1] + roundoff_of(lo2.abs().max(hi2.abs()), m, n);
+            let r1 = tols[0] + net_roundoff(lo1, hi1, m, n);
+            let r2 = tols[1] + net_roundoff(lo2, hi2, m, n);
             if lo1 > r1 || hi1 < -r1 || lo2 > r2 || hi2 < -r2 {
                 break; // One-signed: no zero here.
             }
@@ -492,10 +491,15 @@ fn polish(d: [&[f64]; 2], m: usize, n: usize, c: &Candidate, ptol: [f64; 2], sta
     Polished { u: u.clamp(0.0, 1.0), v: v.clamp(0.0, 1.0), settled }
 }
 
-/// Groups candidates whose cells touch (widened by a parameter tolerance).
-fn components(c: &[Candidate], ptol: [f64; 2]) -> Vec<Vec<usize>> {
+/// Indices of candidates whose cells touch.
+type Component = smallvec::SmallVec<[usize; 4]>;
+
+/// Groups candidates whose cells touch (widened by a parameter tolerance),
+/// ordered by their roots' indices (a lone candidate, the usual hit, without
+/// allocating).
+fn components(c: &[Candidate], ptol: [f64; 2]) -> smallvec::SmallVec<[Component; 2]> {
     if c.len() == 1 {
-        return vec![vec![0]];
+        return smallvec::smallvec![smallvec::smallvec![0]];
     }
     let mut parent: Vec<usize> = (0..c.len()).collect();
     fn root(p: &mut [usize], mut i: usize) -> usize {
@@ -517,7 +521,7 @@ fn components(c: &[Candidate], ptol: [f64; 2]) -> Vec<Vec<usize>> {
             }
         }
     }
-    let mut groups: std::collections::BTreeMap<usize, Vec<usize>> = std::collections::BTreeMap::new();
+    let mut groups: std::collections::BTreeMap<usize, Component> = std::collections::BTreeMap::new();
     for i in 0..c.len() {
         let r = root(&mut parent, i);
         groups.entry(r).or_default().push(i);
