@@ -30,8 +30,8 @@ fn main() {
     ];
     let target = bicubic();
     let opts = QueryOptions::with_tolerance(1e-9);
-    println!("| case | answer | subdivisions | median µs |");
-    println!("|---|---|---:|---:|");
+    println!("| case | answer | subdivisions | clips | median µs |");
+    println!("|---|---|---:|---:|---:|");
     for (k, (name, swept)) in cases.iter().enumerate() {
         if only.is_some_and(|o| o != k) {
             continue;
@@ -56,6 +56,6 @@ fn main() {
             },
             other => format!("{other:?}"),
         };
-        println!("| {name} | {what} | {} | {:.0} |", stats.subdivisions, times[runs / 2]);
+        println!("| {name} | {what} | {} | {} | {:.0} |", stats.subdivisions, stats.clips, times[runs / 2]);
     }
 }

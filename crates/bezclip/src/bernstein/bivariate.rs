@@ -261,7 +261,7 @@ impl Bernstein2 {
 
 /// [`Bernstein2::second_derivative_bounds`] of a row-major net of degrees
 /// (m, n).
-fn net_second_derivative_bounds(c: &[f64], m: usize, n: usize) -> (f64, f64, f64) {
+pub(crate) fn net_second_derivative_bounds(c: &[f64], m: usize, n: usize) -> (f64, f64, f64) {
     let nv = n + 1;
     let (ku, kv, kuv) = ((m * m.saturating_sub(1)) as f64, (n * n.saturating_sub(1)) as f64, (m * n) as f64);
     // Row by row (slices, so the loops carry no index checks): second
@@ -582,7 +582,7 @@ fn split_within_rows(right: &mut [f64], left: &mut [f64], len: usize, t: f64) {
 /// `c` (rows of `len` values) to \[a, b\] ⊆ \[0, 1\], in place: the steps of
 /// [`super::restrict_in_place`] with each scalar operation done on a whole
 /// row.
-fn restrict_rows(c: &mut [f64], len: usize, a: f64, b: f64) {
+pub(crate) fn restrict_rows(c: &mut [f64], len: usize, a: f64, b: f64) {
     // The row lengths of bicubic nets and their squares as constants (the
     // inlined loops unrolled); any other length the same way.
     match len {
@@ -631,7 +631,7 @@ fn restrict_rows_of(c: &mut [f64], len: usize, a: f64, b: f64) {
 /// polynomial in v) to \[a, b\] ⊆ \[0, 1\], in place
 /// ([`super::restrict_in_place`]; rows of 4 and 7 values as arrays of that
 /// length, the inlined univariate loops unrolled).
-fn restrict_within_rows(c: &mut [f64], len: usize, a: f64, b: f64) {
+pub(crate) fn restrict_within_rows(c: &mut [f64], len: usize, a: f64, b: f64) {
     fn fixed<const L: usize>(c: &mut [f64], a: f64, b: f64) {
         for r in c.chunks_exact_mut(L) {
             let r: &mut [f64; L] = r.try_into().expect("a row");

@@ -22,6 +22,7 @@
 pub mod bivariate;
 pub mod compose;
 pub mod rational;
+pub mod trivariate;
 
 use smallvec::SmallVec;
 

@@ -23,6 +23,7 @@ use crate::shape::{Sphere, SweptSphere};
 use crate::surface::distance_nets::DistanceNets;
 use crate::surface::{RationalBezierSurface, Surface, SurfacePatch};
 
+use super::contact_clip::{first_contact_clip, ClipOutcome};
 use super::sweep::{first_contact_sweep, min_gap_sweep, SweepTarget};
 use super::FirstContactResult;
 
@@ -228,8 +229,14 @@ pub fn first_contact_surface(
     stats: &mut QueryStats,
 ) -> Result<FirstContactResult, QueryError> {
     let target = SurfaceTarget { surface };
-    if let Some(c) = first_contact_sweep(&swept.path, swept.radius, &target, opts, stats)? {
-        return Ok(FirstContactResult::hit(c));
+    match first_contact_clip(&swept.path, swept.radius, surface, opts.tolerance, stats) {
+        ClipOutcome::Contact(c) => return Ok(FirstContactResult::hit(c)),
+        ClipOutcome::Clear => {}
+        ClipOutcome::Undecided => {
+            if let Some(c) = first_contact_sweep(&swept.path, swept.radius, &target, opts, stats)? {
+                return Ok(FirstContactResult::hit(c));
+            }
+        }
     }
     let (gap, at) = min_gap_sweep(&swept.path, swept.radius, &target, opts, stats)?
         .ok_or_else(|| crate::query::distance::distance_surface_point::no_patches("first_contact"))?;

@@ -1,0 +1,603 @@
+//! First contact of a swept sphere with a surface as one Bernstein
+//! problem in (s, u, v), solved by Bézier clipping.
+//!
+//! # The function
+//!
+//! With the path piece C(s) = X(s) / W_C(s) and a patch S(u, v) =
+//! Y(u, v) / W_S(u, v), the squared gap function
+//!
+//! ```text
+//! N(s, u, v) = Σ_c (X_c W_S - Y_c W_C)² - r² W_C² W_S²  = W² (|C - S|² - r²)
+//! ```
+//!
+//! (W = W_C W_S > 0) is a trivariate Bernstein polynomial of degrees
+//! (2p, 2m, 2n) ([`Bernstein3`]). The ball touches the patch at the first s
+//! where N(s, ·, ·) reaches zero. With tol the tolerance, a place counts as
+//! *clear* when N > -(2r·tol - tol²) W² (the gap above -tol) and as a
+//! *contact* when N <= (2r·tol + tol²) W² (the gap at most tol).
+//!
+//! # Clipping
+//!
+//! Each box of (s, u, v) holds N restricted to it. Every coefficient above
+//! the clear level proves the box clear. Otherwise each axis is clipped by
+//! the lower hull of the coefficients' projection onto it
+//! ([`Bernstein3::axis_minimums`], [`hull_sublevel`]): outside the hull's
+//! sublevel interval N is above the clear level. A clip that keeps more
+//! than [`CLIP_KEEP`] of the box is followed by a split of the axis along
+//! which N varies most. Boxes wait in order of their first s, so a box is
+//! examined only while it may start before the best contact found; the
+//! first contact is the earliest one once no box starts before it.
+//!
+//! # The end game
+//!
+//! Near a transversal contact the uv boxes would have to shrink to about
+//! sqrt(tol) before their coefficients pin N within the band of the
+//! tolerance. Instead, a box where
+//! - N_s < 0 (every coefficient of the s-derivative: the ball approaches
+//!   every point of the box's patch part), and
+//! - N(s, ·, ·) is convex with Hessian >= λ > 0 over the whole box (from
+//!   the second differences of the coefficients)
+//!
+//! is decided by Newton's method: h(s) = min over the box's (u, v) of N
+//! is strictly decreasing, each value found by projected Newton in (u, v)
+//! and bounded below by the convex model N(x) + ∇N·d + λ|d|²/2, and s
+//! steps by Newton on h (h' = N_s at the minimizer, the envelope theorem).
+//! At the s* where the found minimum is at most the contact level and the
+//! lower bound is above the clear level, the box holds a contact at s* and
+//! is clear before it (N(s, x) > N(s*, x) >= the bound for s < s*).
+//!
+//! # Roundoff and limits
+//!
+//! Each box carries a bound on the coefficients' rounding (the products'
+//! sums, then each restriction's de Casteljau levels), added to every
+//! comparison. A piece that needs more than [`MAX_BOXES`] boxes is left
+//! undecided: the caller answers it by the subdivision sweep.
+
+use std::collections::BinaryHeap;
+
+use crate::bernstein::bivariate::Bernstein2;
+use crate::bernstein::trivariate::{self, Bernstein3};
+use crate::clip::hull::hull_sublevel;
+use crate::curve::{Curve, CurvePiece};
+use crate::math;
+use crate::query::{Params, Place, QueryStats};
+use crate::surface::bvh::Aabb;
+use crate::surface::Surface;
+
+use super::SweptPlace;
+
+/// Most boxes one path piece examines before it is left undecided.
+pub const MAX_BOXES: usize = 4096;
+
+/// A clip that keeps more than this share of a box's volume is followed by
+/// a split.
+const CLIP_KEEP: f64 = 0.8;
+
+/// Newton steps in s of one end game.
+const NEWTON_STEPS: usize = 40;
+
+/// Projected Newton steps in (u, v) of one minimization.
+const MINIMIZE_STEPS: usize = 12;
+
+/// A minimization stops after a step this short (in the cell's
+/// coordinates: the convex lower bound then loses about λ·step², far below
+/// any tolerance band).
+const MINIMIZE_STEP: f64 = 1e-10;
+
+/// How a path piece's question ended.
+#[derive(Debug)]
+pub(crate) enum ClipOutcome {
+    /// The first contact (every earlier s proven clear).
+    Contact(SweptPlace),
+    /// No contact on the path.
+    Clear,
+    /// More than [`MAX_BOXES`] boxes: not decided here.
+    Undecided,
+}
+
+/// A box of (s, u, v) with N restricted to it.
+#[derive(Clone, Debug)]
+struct Cell {
+    /// The patch.
+    patch: usize,
+    /// Piece-local s and patch-local (u, v) ranges.
+    s: [f64; 2],
+    u: [f64; 2],
+    v: [f64; 2],
+    /// N on the box, reparametrized to \[0, 1\]³.
+    n: Bernstein3,
+    /// Bound on the rounding of its coefficients.
+    err: f64,
+    /// The clear and contact levels of N (before `err`).
+    clear: f64,
+    hit: f64,
+}
+
+impl Cell {
+    /// Restricts one axis to the local interval \[a, b\] (kept at least a
+    /// few ulps wide).
+    /// `magnitude` bounds the coefficients' size (their rounding grows by
+    /// that much times a few ulps a de Casteljau level).
+    fn restrict(&mut self, axis: usize, a: f64, b: f64, magnitude: f64) {
+        let b = b.min(1.0);
+        let a = a.max(0.0).min(b - 4.0 * f64::EPSILON).max(0.0);
+        let b = b.max(a + 4.0 * f64::EPSILON).min(1.0);
+        if a <= 0.0 && b >= 1.0 {
+            return;
+        }
+        self.err += 2.0 * (self.n.degree()[axis] as f64 + 1.0) * f64::EPSILON * magnitude;
+        self.n.restrict_in_place(axis, a, b);
+        let range = match axis {
+            0 => &mut self.s,
+            1 => &mut self.u,
+            _ => &mut self.v,
+        };
+        *range = [lerp(*range, a), lerp(*range, b)];
+    }
+}
+
+impl Cell {
+    /// A corner (x, y) of the uv box where N at the cell's first s is at
+    /// most the contact level.
+    fn start_corner_contact(&self) -> Option<(f64, f64)> {
+        let [_, m, n] = self.n.degree();
+        let c = self.n.coeffs();
+        [(0, 0.0, 0.0), (n, 0.0, 1.0), (m * (n + 1), 1.0, 0.0), (m * (n + 1) + n, 1.0, 1.0)]
+            .into_iter()
+            .find(|&(k, _, _)| c[k] + self.err <= self.hit)
+            .map(|(_, x, y)| (x, y))
+    }
+}
+
+/// What every cell of one path piece shares: the piece, the surface, and
+/// the levels of the gap function |C - S|² - r² that N = W²(|C - S|² - r²)
+/// is compared with (times bounds of W²).
+struct Piece<'a> {
+    piece: &'a CurvePiece,
+    surface: &'a Surface,
+    /// Clear above this (the gap above -tol): tol² - 2r·tol.
+    clear_gap: f64,
+    /// A contact at most this (the gap at most tol): tol² + 2r·tol.
+    hit_gap: f64,
+    /// The tolerance, and a bound of the path's speed |C'|.
+    tol: f64,
+    speed: f64,
+}
+
+impl Piece<'_> {
+    /// The clear and contact levels of N on a cell, from bounds of
+    /// W² = (W_C W_S)² over it (exact for a polynomial path and patch).
+    fn levels(&self, cell: &Cell) -> (f64, f64) {
+        let patch = &self.surface.patches[cell.patch].bezier;
+        let (wc, ws) = (self.piece.bezier.weight(), patch.weight());
+        let (wc_lo, wc_hi) = if wc.degree() == 0 { (wc.coeffs()[0], wc.coeffs()[0]) } else { wc.restrict(cell.s[0], cell.s[1]).bounds() };
+        let (ws_lo, ws_hi) = if ws.degree_u() + ws.degree_v() == 0 {
+            (ws.coeffs()[0], ws.coeffs()[0])
+        } else {
+            ws.restrict(cell.u[0], cell.u[1], cell.v[0], cell.v[1]).bounds()
+        };
+        let (w2_lo, w2_hi) = ((wc_lo * ws_lo).powi(2), (wc_hi * ws_hi).powi(2));
+        (self.clear_gap * if self.clear_gap < 0.0 { w2_lo } else { w2_hi }, self.hit_gap * w2_lo)
+    }
+}
+
+fn lerp([a, b]: [f64; 2], t: f64) -> f64 {
+    a + (b - a) * t
+}
+
+/// Cells in a min-heap on their first s.
+struct ByStart(Cell);
+
+impl PartialEq for ByStart {
+    fn eq(&self, other: &Self) -> bool {
+        self.0.s[0] == other.0.s[0]
+    }
+}
+impl Eq for ByStart {}
+impl PartialOrd for ByStart {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for ByStart {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        other.0.s[0].total_cmp(&self.0.s[0])
+    }
+}
+
+/// What examining a cell decided.
+enum Examined {
+    Clear,
+    /// A contact at the cell-local (t, x, y), every earlier s of the cell clear.
+    Contact(f64, f64, f64),
+    /// A contact at the cell-local (t, x, y) (the first contact is no
+    /// later), the cell before it still open: it is split.
+    Found(f64, f64, f64),
+    Split,
+}
+
+/// The first contact of the ball of radius `r` on `path` with `surface`
+/// (see the module doc), piece by piece in order.
+pub(crate) fn first_contact_clip(path: &Curve, r: f64, surface: &Surface, tol: f64, stats: &mut QueryStats) -> ClipOutcome {
+    for piece in &path.pieces {
+        match piece_contact(piece, r, surface, tol, stats) {
+            ClipOutcome::Clear => continue,
+            decided => return decided,
+        }
+    }
+    ClipOutcome::Clear
+}
+
+/// N on the whole box of one patch (None when the control boxes are
+/// farther apart than r + tol).
+#[inline(never)]
+fn patch_cell(context: &Piece, k: usize, r: f64) -> Option<Cell> {
+    let (curve, tol) = (&context.piece.bezier, context.tol);
+    let patch = &context.surface.patches[k].bezier;
+    let (clo, chi) = curve.control_box();
+    let (plo, phi) = patch.control_box();
+    if (Aabb { lo: clo, hi: chi }).gap(&Aabb { lo: plo, hi: phi }) > r + tol {
+        return None;
+    }
+    // Coordinates about the path's box center keep the coefficients small.
+    let o = math::midpoint(&clo, &chi);
+    let (wc, ws) = (curve.weight(), patch.weight());
+    // D_c = X_c ⊗ W_S - W_C ⊗ Y_c, its factors first written at the
+    // degrees of the path and the patch.
+    let (p, m, q) = (curve.degree(), patch.degree_u(), patch.degree_v());
+    let (wc_up, ws_up) = (wc.elevate_to(p), ws.elevate_to(m, q));
+    let mut d: Vec<Bernstein3> = (0..3)
+        .map(|c| {
+            let x = curve.numerators()[c].elevate_to(p).add_scaled(&wc_up, -o[c]);
+            let y = patch.numerators()[c].elevate_to(m, q).add_scaled(&ws_up, -o[c]);
+            Bernstein3::outer(&x, &ws_up).add_scaled(&Bernstein3::outer(&wc_up, &y), -1.0)
+        })
+        .collect();
+    // The weight term: a constant for a polynomial path and patch, else a
+    // fourth pair (r W) · (-r W).
+    let ww = Bernstein3::outer(&wc_up, &ws_up);
+    let magnitude = d.iter().map(|x| x.max_abs().powi(2)).sum::<f64>() + (r * ww.max_abs()).powi(2);
+    let n = if wc.degree() == 0 && ws.degree_u() == 0 && ws.degree_v() == 0 {
+        let w = wc.coeffs()[0] * ws.coeffs()[0];
+        trivariate::dot(&d, &d).shift(-(r * w).powi(2))
+    } else {
+        let mut e = d.clone();
+        d.push(ww.scale(r));
+        e.push(ww.scale(-r));
+        trivariate::dot(&d, &e)
+    };
+    // A coefficient of a product sums at most (p + 1)(m + 1)(n + 1) terms
+    // of one factor's net with binomial weights that add to one: its
+    // rounding is below that many ulps of Σ_c max|D_c| max|E_c|.
+    let terms = ((p + 1) * (m + 1) * (q + 1)) as f64;
+    let err = (terms + 8.0) * f64::EPSILON * magnitude;
+    let mut cell = Cell { patch: k, s: [0.0, 1.0], u: [0.0, 1.0], v: [0.0, 1.0], n, err, clear: 0.0, hit: 0.0 };
+    (cell.clear, cell.hit) = context.levels(&cell);
+    Some(cell)
+}
+
+/// One path piece against every patch.
+fn piece_contact(piece: &CurvePiece, r: f64, surface: &Surface, tol: f64, stats: &mut QueryStats) -> ClipOutcome {
+    let context = Piece {
+        piece,
+        surface,
+        clear_gap: tol * tol - 2.0 * r * tol,
+        hit_gap: tol * tol + 2.0 * r * tol,
+        tol,
+        speed: piece.bezier.speed_bound(),
+    };
+    let mut heap: BinaryHeap<ByStart> = (0..surface.patches.len()).filter_map(|k| patch_cell(&context, k, r)).map(ByStart).collect();
+    let mut best: Option<(f64, SweptPlace)> = None;
+    let mut examined = 0usize;
+    while let Some(ByStart(mut cell)) = heap.pop() {
+        let best_s = best.as_ref().map_or(f64::INFINITY, |b| b.0);
+        if cell.s[0] >= best_s {
+            break;
+        }
+        examined += 1;
+        if examined > MAX_BOXES {
+            return ClipOutcome::Undecided;
+        }
+        if cell.s[1] > best_s {
+            let b = (best_s - cell.s[0]) / (cell.s[1] - cell.s[0]);
+            let magnitude = cell.n.max_abs();
+            cell.restrict(0, 0.0, b, magnitude);
+        }
+        match examine(&context, &mut cell, stats) {
+            Examined::Clear => {}
+            Examined::Contact(t, x, y) => {
+                let s = lerp(cell.s, t);
+                if s < best_s {
+                    best = Some((s, contact_place(piece, surface, &cell, t, x, y)));
+                }
+            }
+            Examined::Found(t, x, y) => {
+                let s = lerp(cell.s, t);
+                if s < best_s {
+                    best = Some((s, contact_place(piece, surface, &cell, t, x, y)));
+                }
+                // The ball moves less than tol/2 over the cell before the
+                // contact: any earlier contact in it is as good an answer.
+                if (s - cell.s[0]) * context.speed <= 0.5 * tol {
+                    continue;
+                }
+                stats.subdivisions += 1;
+                let magnitude = cell.n.max_abs();
+                cell.restrict(0, 0.0, t, magnitude);
+                for half in split(cell) {
+                    heap.push(ByStart(half));
+                }
+            }
+            Examined::Split => {
+                stats.subdivisions += 1;
+                for half in split(cell) {
+                    heap.push(ByStart(half));
+                }
+            }
+        }
+    }
+    match best {
+        Some((_, place)) => ClipOutcome::Contact(place),
+        None => ClipOutcome::Clear,
+    }
+}
+
+/// The two halves of a cell, split across the axis along which N varies
+/// most.
+fn split(mut cell: Cell) -> [Cell; 2] {
+    let variation = cell.n.axis_variations();
+    let axis = (0..3).max_by(|&a, &b| variation[a].total_cmp(&variation[b])).expect("three axes");
+    let magnitude = cell.n.max_abs();
+    let mut left = cell.clone();
+    left.restrict(axis, 0.0, 0.5, magnitude);
+    cell.restrict(axis, 0.5, 1.0, magnitude);
+    [left, cell]
+}
+
+/// The place of a contact at cell-local (t, x, y).
+fn contact_place(piece: &CurvePiece, surface: &Surface, cell: &Cell, t: f64, x: f64, y: f64) -> SweptPlace {
+    let s = lerp(cell.s, t);
+    let (u, v) = (lerp(cell.u, x), lerp(cell.v, y));
+    let patch = &surface.patches[cell.patch];
+    let at = Place { param: Params::from_slice(&patch.to_surface_params(u, v)), point: patch.bezier.eval(u, v), ..Default::default() };
+    SweptPlace { time: piece.to_curve_param(s), center: piece.bezier.eval(s), at }
+}
+
+/// Clips a cell until a clip keeps most of it, then decides it by the end
+/// game or asks for a split.
+#[inline(never)]
+fn examine(context: &Piece, cell: &mut Cell, stats: &mut QueryStats) -> Examined {
+    loop {
+        stats.clips += 1;
+        let clear = cell.clear + cell.err;
+        let (chains, hi) = cell.n.axis_minimums();
+        let lo = chains[0].iter().fold(f64::INFINITY, |a, &b| a.min(b));
+        if lo > clear {
+            return Examined::Clear;
+        }
+        // A cell whose coefficients span less than the band between the
+        // levels: every point of it is a contact, its first s the first.
+        if hi - lo + 2.0 * cell.err <= cell.hit - cell.clear {
+            return Examined::Contact(0.0, 0.5, 0.5);
+        }
+        // The cell's first s is a contact where N there is at a corner of
+        // the cell's uv box (the corner coefficients of the net at s-index 0
+        // are values of N).
+        if let Some((x, y)) = cell.start_corner_contact() {
+            return Examined::Contact(0.0, x, y);
+        }
+        let mut keep = [(0.0, 1.0); 3];
+        for (chain, k) in chains.iter().zip(keep.iter_mut()) {
+            match hull_sublevel(chain, clear, true) {
+                Some(iv) => *k = iv,
+                None => return Examined::Clear,
+            }
+        }
+        let magnitude = hi.max(-lo);
+        for (axis, &(a, b)) in keep.iter().enumerate() {
+            cell.restrict(axis, a, b, magnitude);
+        }
+        let kept: f64 = keep.iter().map(|(a, b)| b - a).product();
+        if kept > CLIP_KEEP {
+            break;
+        }
+    }
+    end_game(context, cell)
+}
+
+/// The end game of the module doc on a cell (a split where it does not
+/// apply or does not settle).
+#[inline(never)]
+fn end_game(context: &Piece, cell: &Cell) -> Examined {
+    let n = &cell.n;
+    let [p, m, q] = n.degree();
+    let slack = cell.err + 8.0 * (p + m + q) as f64 * f64::EPSILON * n.max_abs();
+    let Some(model) = UvModel::of(n, slack) else { return Examined::Split };
+    let (clear, hit) = context.levels(cell);
+    let falls = |net: &Bernstein3| net.derivative(0).bounds().1 + 4.0 * p as f64 * slack < 0.0;
+    let ns = n.derivative(0);
+    let h = |t: f64, from: (f64, f64)| {
+        let net = n.at_s(t);
+        let x = minimize(&net, from, &model);
+        (net.eval(x.0, x.1), x, net)
+    };
+    let start = n.s_net(0);
+    let x0 = minimize(&start, (0.5, 0.5), &model);
+    let u0 = start.eval(x0.0, x0.1);
+    if u0 + slack <= hit {
+        return Examined::Contact(0.0, x0.0, x0.1);
+    }
+    let end = n.s_net(p);
+    let x1 = minimize(&end, x0, &model);
+    let u1 = end.eval(x1.0, x1.1);
+    // Clear at the cell's end and falling throughout: clear everywhere.
+    if u1 > hit && convex_lower_bound(&end, x1, &model) - slack > clear && falls(n) {
+        return Examined::Clear;
+    }
+    // A t where h(t) = min_x N(t, x) is a contact: the end, else the least
+    // h by regula falsi on h' = N_s at the minimizer (the envelope theorem),
+    // from h' < 0 at the start to h' > 0 at the end.
+    let slope = |t: f64, x: (f64, f64)| ns.at_s(t).eval(x.0, x.1);
+    let (mut inside, mut x_in) = (1.0, x1);
+    if u1 > hit {
+        let (mut lo, mut hi) = ((0.0, slope(0.0, x0)), (1.0, slope(1.0, x1)));
+        if !(lo.1 < 0.0 && hi.1 > 0.0) {
+            return Examined::Split;
+        }
+        let mut x = x0;
+        let mut found = false;
+        for _ in 0..NEWTON_STEPS {
+            let t = lo.0 - lo.1 * (hi.0 - lo.0) / (hi.1 - lo.1);
+            let (value, xt, _) = h(t, x);
+            x = xt;
+            if value + slack <= hit {
+                (inside, x_in, found) = (t, x, true);
+                break;
+            }
+            let g = slope(t, x);
+            if g < 0.0 {
+                lo = (t, g);
+            } else {
+                hi = (t, g);
+            }
+            if hi.0 - lo.0 <= 4.0 * f64::EPSILON {
+                break;
+            }
+        }
+        if !found {
+            return Examined::Split;
+        }
+    }
+    // Newton on h toward the middle of the band between the start (h above
+    // it) and `inside` (a contact), then the certificate on the cell cut at
+    // that t: N falls on it, and its end net (N at t) is bounded below by
+    // the convex model.
+    let target = 0.5 * (clear + hit);
+    let (mut lo, mut hi) = (0.0, inside);
+    let mut t = inside;
+    let mut x = x_in;
+    let mut contact = (inside, x_in);
+    for _ in 0..NEWTON_STEPS {
+        let (value, xt, net) = h(t, x);
+        x = xt;
+        if value + slack <= hit {
+            contact = (t, x);
+            if convex_lower_bound(&net, x, &model) - slack > clear {
+                let mut before = n.clone();
+                before.restrict_in_place(0, 0.0, t);
+                let cut = before.s_net(p);
+                let xc = minimize(&cut, x, &model);
+                let err = slack + 2.0 * (p as f64 + 1.0) * f64::EPSILON * n.max_abs();
+                if cut.eval(xc.0, xc.1) + err <= hit && convex_lower_bound(&cut, xc, &model) - err > clear && falls(&before) {
+                    return Examined::Contact(t, xc.0, xc.1);
+                }
+                break;
+            }
+        }
+        if value > target {
+            lo = t;
+        } else {
+            hi = t;
+        }
+        let next = t - (value - target) / slope(t, x);
+        t = if next > lo && next < hi { next } else { 0.5 * (lo + hi) };
+        if hi - lo <= 4.0 * f64::EPSILON {
+            break;
+        }
+    }
+    Examined::Found(contact.0, contact.1 .0, contact.1 .1)
+}
+
+/// How N depends on (u, v) over a cell, the shape the end game needs: a
+/// coordinate along which N rises (falls) throughout is fixed at its low
+/// (high) end, where N's minimum over the box lies for every s; along the
+/// free ones N is convex with Hessian at least λ.
+struct UvModel {
+    fixed: [Option<f64>; 2],
+    lambda: f64,
+}
+
+impl UvModel {
+    /// The model of a cell's N from its coefficients (None where neither
+    /// convexity nor monotony can be shown), with `slack` the coefficients'
+    /// rounding bound.
+    fn of(n: &Bernstein3, slack: f64) -> Option<Self> {
+        let [_, m, q] = n.degree();
+        // The Hessian bounds hold on every sub-box of the cell too.
+        let (uu, vv, uv) = n.uv_second_derivative_bounds();
+        let e2 = 4.0 * ((m * m + q * q) as f64) * slack;
+        let (a, c, b) = (uu - e2, vv - e2, uv + e2);
+        let lambda = 0.5 * (a + c) - (0.25 * (a - c).powi(2) + b * b).sqrt();
+        if lambda > 0.0 {
+            return Some(Self { fixed: [None, None], lambda });
+        }
+        // An edge or corner contact: N monotone across it.
+        let side = |axis: usize, degree: usize| {
+            let (lo, hi) = n.derivative(axis).bounds();
+            let e1 = 2.0 * degree as f64 * slack;
+            if lo > e1 {
+                Some(0.0)
+            } else if hi < -e1 {
+                Some(1.0)
+            } else {
+                None
+            }
+        };
+        let fixed = [side(1, m), side(2, q)];
+        let lambda = match fixed {
+            [None, None] => return None,
+            [None, Some(_)] => a,
+            [Some(_), None] => c,
+            [Some(_), Some(_)] => 1.0, // A corner: nothing is free.
+        };
+        (lambda > 0.0).then_some(Self { fixed, lambda })
+    }
+}
+
+/// The minimizer over \[0, 1\]² of a net of the shape `model` describes,
+/// by projected Newton on its free coordinates from `start` (a free
+/// coordinate at a bound with the gradient pointing out stays there).
+fn minimize(net: &Bernstein2, start: (f64, f64), model: &UvModel) -> (f64, f64) {
+    let (mut x, mut y) = (model.fixed[0].unwrap_or(start.0), model.fixed[1].unwrap_or(start.1));
+    for _ in 0..MINIMIZE_STEPS {
+        let [_, gx, gy, hxx, hxy, hyy] = net.eval_with_hessian(x, y);
+        let free_x = model.fixed[0].is_none() && !((x <= 0.0 && gx > 0.0) || (x >= 1.0 && gx < 0.0));
+        let free_y = model.fixed[1].is_none() && !((y <= 0.0 && gy > 0.0) || (y >= 1.0 && gy < 0.0));
+        let (dx, dy) = match (free_x, free_y) {
+            (true, true) => {
+                let det = hxx * hyy - hxy * hxy;
+                if det.is_nan() || det <= 0.0 {
+                    break;
+                }
+                ((hxy * gy - hyy * gx) / det, (hxy * gx - hxx * gy) / det)
+            }
+            (true, false) if hxx > 0.0 => (-gx / hxx, 0.0),
+            (false, true) if hyy > 0.0 => (0.0, -gy / hyy),
+            _ => break,
+        };
+        let (nx, ny) = ((x + dx).clamp(0.0, 1.0), (y + dy).clamp(0.0, 1.0));
+        let moved = (nx - x).abs() + (ny - y).abs();
+        (x, y) = (nx, ny);
+        if moved <= MINIMIZE_STEP {
+            break;
+        }
+    }
+    (x, y)
+}
+
+/// A lower bound of the net over \[0, 1\]² from its value and gradient at
+/// a point of the face `model` fixes: N over the box is at least N on the
+/// face, and there at least N(x) + ∇N·d + λ|d|²/2 over the free
+/// coordinates, minimized coordinate by coordinate.
+fn convex_lower_bound(net: &Bernstein2, (x, y): (f64, f64), model: &UvModel) -> f64 {
+    let (value, gx, gy) = net.eval_with_gradient(x, y);
+    let lambda = model.lambda;
+    let along = |fixed: Option<f64>, at: f64, g: f64| {
+        if fixed.is_some() {
+            return 0.0;
+        }
+        let d = (-g / lambda).clamp(-at, 1.0 - at);
+        g * d + 0.5 * lambda * d * d
+    };
+    value + along(model.fixed[0], x, gx) + along(model.fixed[1], y, gy)
+}

@@ -1,0 +1,125 @@
+//! `first_contact` of swept spheres with random rational patches, checked
+//! against a reference written here (tests/support/surf.rs: patches and
+//! paths by direct Bernstein sums, the gap at a time by a dense (u, v) grid
+//! polished by Levenberg-Marquardt), never against the code under test.
+//!
+//! For each case the gap g(s) = dist(C(s), patch) - r is sampled densely
+//! along the path. A reported hit at s must be a contact (|g(s)| within the
+//! reference's accuracy), no sample before it may penetrate, and it may
+//! not come after the first penetrating sample. A miss must have no
+//! penetrating sample, and its clearance must match the sampled minimum.
+
+#[path = "support/surf.rs"]
+mod surf;
+
+use bezclip::query::dispatch::{run, Answer, Op};
+use bezclip::query::first_contact::FirstContactResult;
+use bezclip::query::{QueryOptions, QueryStats};
+use bezclip::shape::{Shape, SweptSphere};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use surf::*;
+
+const TOL: f64 = 1e-9;
+
+/// Samples of the path per case.
+const SAMPLES: usize = 240;
+
+/// Accuracy of the reference gap (the grid's best samples polished to
+/// about 1e-12; the margin covers the odd sample whose polish stops early).
+const REF_ACCURACY: f64 = 1e-7;
+
+fn first_contact(path: &RefCurve, r: f64, patch: &RefPatch) -> (FirstContactResult, QueryStats) {
+    let mut stats = QueryStats::default();
+    let a = Shape::SweptSphere(SweptSphere { radius: r, path: path.kernel() });
+    let b = Shape::Surface(kernel_surface(std::slice::from_ref(patch)));
+    match run(Op::FirstContact, &a, &b, &QueryOptions::with_tolerance(TOL), &mut stats) {
+        Ok(Answer::FirstContact(res)) => (res, stats),
+        other => panic!("first_contact failed: {other:?}"),
+    }
+}
+
+/// The reference gap at a center.
+fn gap(patch: &RefPatch, x: &V3, r: f64) -> f64 {
+    dense_min(2, 16, 3, &|uv: &[f64]| sub(&patch.eval(uv[0], uv[1]), x)).1 - r
+}
+
+/// A path through the patch's region: from above it to below it (so that
+/// most balls hit), as a segment, a parabola or a rational cubic; or a
+/// segment passing above it (kind 3: most miss, some graze).
+fn random_path(rng: &mut ChaCha8Rng, kind: usize) -> RefCurve {
+    let mut p = |z: f64| [rng.gen_range(-0.3..1.3), rng.gen_range(-0.3..1.3), z + rng.gen_range(-0.3..0.3)];
+    match kind {
+        0 => RefCurve { pts: vec![p(1.2), p(-1.2)], w: vec![1.0, 1.0] },
+        1 => RefCurve { pts: vec![p(1.2), p(1.0), p(-1.2)], w: vec![1.0, 1.0, 1.0] },
+        3 => RefCurve { pts: vec![p(1.0), p(0.8)], w: vec![1.0, 1.0] },
+        _ => {
+            let pts = vec![p(1.2), p(0.4), p(-0.4), p(-1.2)];
+            let w = (0..4).map(|_| rng.gen_range(0.5f64.ln()..2.0f64.ln()).exp()).collect();
+            RefCurve { pts, w }
+        }
+    }
+}
+
+#[test]
+fn first_contacts_with_random_rational_patches_match_dense_sampling() {
+    let mut rng = ChaCha8Rng::seed_from_u64(20261213);
+    let (mut hits, mut misses) = (0, 0);
+    for case in 0..48 {
+        let (m, n) = (1 + case % 3, 1 + (case / 3) % 3);
+        let patch = random_patch(&mut rng, m, n, 0.2, 5.0);
+        let path = random_path(&mut rng, case % 4);
+        let r = rng.gen_range(0.05..0.4);
+        let (res, _) = first_contact(&path, r, &patch);
+        let samples: Vec<(f64, f64)> = (0..=SAMPLES)
+            .map(|k| {
+                let s = k as f64 / SAMPLES as f64;
+                (s, gap(&patch, &path.eval(s), r))
+            })
+            .collect();
+        let first_penetration = samples.iter().find(|(_, g)| *g < -REF_ACCURACY).map(|(s, _)| *s);
+        let what = format!("case {case}: degrees ({m}, {n}), r {r:.3}");
+        match (&res.contact, &res.clearance) {
+            (Some(c), _) => {
+                hits += 1;
+                let g = gap(&patch, &c.center, r);
+                assert!(g.abs() <= REF_ACCURACY, "{what}: the gap at the reported contact s = {} is {g:e}", c.time);
+                assert!(dist(&c.center, &path.eval(c.time)) <= 1e-9, "{what}: the center is not the path's");
+                assert!((dist(&c.center, &c.at.point) - r).abs() <= 1e-7, "{what}: the place is not at the ball's radius");
+                let (u, v) = (c.at.param[0], c.at.param[1]);
+                assert!(dist(&patch.eval(u, v), &c.at.point) <= 1e-9, "{what}: the place is not the patch's at its (u, v)");
+                for (s, g) in samples.iter().filter(|(s, _)| *s < c.time - 1e-9) {
+                    assert!(*g >= -REF_ACCURACY, "{what}: penetration at s = {s} (gap {g:e}) before the reported contact s = {}", c.time);
+                }
+                if let Some(s) = first_penetration {
+                    assert!(c.time <= s + 1e-9, "{what}: contact at {} after the penetrating sample {s}", c.time);
+                }
+            }
+            (None, Some((clearance, at))) => {
+                misses += 1;
+                assert!(first_penetration.is_none(), "{what}: a miss, but the ball penetrates at s = {first_penetration:?}");
+                // The least sample, refined by golden sections between its
+                // neighbours.
+                let k = (0..samples.len()).min_by(|&i, &j| samples[i].1.total_cmp(&samples[j].1)).unwrap();
+                let (mut lo, mut hi) = (samples[k.saturating_sub(1)].0, samples[(k + 1).min(SAMPLES)].0);
+                let g_at = |s: f64| gap(&patch, &path.eval(s), r);
+                let phi = 0.5 * (5f64.sqrt() - 1.0);
+                for _ in 0..60 {
+                    let (a, b) = (hi - phi * (hi - lo), lo + phi * (hi - lo));
+                    if g_at(a) <= g_at(b) {
+                        hi = b;
+                    } else {
+                        lo = a;
+                    }
+                }
+                let sampled = g_at(0.5 * (lo + hi)).min(samples[k].1);
+                assert!((clearance - sampled).abs() <= REF_ACCURACY, "{what}: clearance {clearance} vs the sampled minimum {sampled}");
+                let g = gap(&patch, &at.center, r);
+                assert!((g - clearance).abs() <= REF_ACCURACY, "{what}: the clearance is not the gap at its place ({g} vs {clearance})");
+            }
+            _ => panic!("{what}: neither a hit nor a clearance"),
+        }
+    }
+    // The paths are aimed through the patches: most hit, a few pass by.
+    assert!(hits >= 24 && misses >= 4, "hits {hits}, misses {misses}");
+}
