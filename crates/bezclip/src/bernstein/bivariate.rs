@@ -583,11 +583,14 @@ fn split_within_rows(right: &mut [f64], left: &mut [f64], len: usize, t: f64) {
 /// [`super::restrict_in_place`] with each scalar operation done on a whole
 /// row.
 pub(crate) fn restrict_rows(c: &mut [f64], len: usize, a: f64, b: f64) {
-    // The row lengths of bicubic nets and their squares as constants (the
-    // inlined loops unrolled); any other length the same way.
+    // The row lengths of bicubic nets and their squares (and the s-nets of
+    // a bicubic's squared distance to a moving point, [`super::trivariate`])
+    // as constants (the inlined loops unrolled); any other length the same
+    // way.
     match len {
         4 => restrict_rows_of(c, 4, a, b),
         7 => restrict_rows_of(c, 7, a, b),
+        49 => restrict_rows_of(c, 49, a, b),
         _ => restrict_rows_of(c, len, a, b),
     }
 }

@@ -332,6 +332,43 @@ fn convolve_rows(a: &[f64], b: &[f64], out: &mut [f64]) {
     }
 }
 
+/// Σ_c x_c² of a list of trivariate polynomials of one triple of degrees:
+/// [`dot`] of the list with itself, each pair of rows (in v) of a square
+/// convolved once and counted twice.
+///
+/// # Panics
+/// If the list is empty or degrees differ within it.
+pub fn sum_of_squares(x: &[Bernstein3]) -> Bernstein3 {
+    assert!(!x.is_empty(), "sum_of_squares needs a non-empty list");
+    let da = x[0].degree;
+    assert!(x.iter().all(|p| p.degree == da), "sum_of_squares needs equal degrees");
+    let d = [2 * da[0], 2 * da[1], 2 * da[2]];
+    let mut out = Bernstein3::new(d, vec![0.0; (d[0] + 1) * (d[1] + 1) * (d[2] + 1)]);
+    let so = out.strides();
+    let ra = da[2] + 1;
+    let rows = (da[0] + 1) * (da[1] + 1);
+    let mut twice = vec![0.0; ra];
+    for p in x {
+        let a = p.binomial_scaled();
+        for r1 in 0..rows {
+            let (i1, j1) = (r1 / (da[1] + 1), r1 % (da[1] + 1));
+            let row1 = &a[r1 * ra..(r1 + 1) * ra];
+            let start = 2 * i1 * so[0] + 2 * j1 * so[1];
+            convolve_rows(row1, row1, &mut out.coeffs[start..start + 2 * ra - 1]);
+            for (t, c) in twice.iter_mut().zip(row1) {
+                *t = 2.0 * c;
+            }
+            for r2 in r1 + 1..rows {
+                let (i2, j2) = (r2 / (da[1] + 1), r2 % (da[1] + 1));
+                let start = (i1 + i2) * so[0] + (j1 + j2) * so[1];
+                convolve_rows(&twice, &a[r2 * ra..(r2 + 1) * ra], &mut out.coeffs[start..start + 2 * ra - 1]);
+            }
+        }
+    }
+    scale_by_binomials(d, &mut out.coeffs, true);
+    out
+}
+
 /// Σ_c x_c · y_c of two lists of trivariate polynomials (all x_c of one
 /// triple of degrees, all y_c of another), accumulated in the scaled basis
 /// and normalized once (as [`super::bivariate::dot`]): the form of
@@ -420,6 +457,16 @@ mod tests {
             assert!((direct(&prod, s, u, v) - a * b).abs() < 1e-12);
             assert!((direct(&up, s, u, v) - a).abs() < 1e-13);
             assert!((direct(&sum, s, u, v) - (a - 2.5 * b)).abs() < 1e-13);
+        }
+    }
+
+    #[test]
+    fn sum_of_squares_is_the_dot_with_itself() {
+        let parts = [sample([2, 3, 3], 7), sample([2, 3, 3], 8)];
+        let squares = sum_of_squares(&parts);
+        for [s, u, v] in POINTS {
+            let expected: f64 = parts.iter().map(|p| direct(p, s, u, v).powi(2)).sum();
+            assert!((direct(&squares, s, u, v) - expected).abs() < 1e-12);
         }
     }
 

@@ -259,7 +259,7 @@ fn patch_cell(context: &Piece, k: usize, r: f64) -> Option<Cell> {
     let magnitude = d.iter().map(|x| x.max_abs().powi(2)).sum::<f64>() + (r * ww.max_abs()).powi(2);
     let n = if wc.degree() == 0 && ws.degree_u() == 0 && ws.degree_v() == 0 {
         let w = wc.coeffs()[0] * ws.coeffs()[0];
-        trivariate::dot(&d, &d).shift(-(r * w).powi(2))
+        trivariate::sum_of_squares(&d).shift(-(r * w).powi(2))
     } else {
         let mut e = d.clone();
         d.push(ww.scale(r));
@@ -407,6 +407,12 @@ fn examine(context: &Piece, cell: &mut Cell, stats: &mut QueryStats) -> Examined
 
 /// The end game of the module doc on a cell (a split where it does not
 /// apply or does not settle).
+///
+/// h(t) = min_x N(t, x) is walked by Newton's method from the cell's start
+/// (h' = N_s at the minimizer, the envelope theorem). Where h is convex, as
+/// it is for a ball approaching a surface, the walk stays before the root
+/// and reaches it quadratically; where a step overshoots past the band,
+/// the root is bracketed and the walk goes on safeguarded by bisection.
 #[inline(never)]
 fn end_game(context: &Piece, cell: &Cell) -> Examined {
     let n = &cell.n;
@@ -414,98 +420,67 @@ fn end_game(context: &Piece, cell: &Cell) -> Examined {
     let slack = cell.err + 8.0 * (p + m + q) as f64 * f64::EPSILON * n.max_abs();
     let Some(model) = UvModel::of(n, slack) else { return Examined::Split };
     let (clear, hit) = context.levels(cell);
-    let falls = |net: &Bernstein3| net.derivative(0).bounds().1 + 4.0 * p as f64 * slack < 0.0;
     let ns = n.derivative(0);
-    let h = |t: f64, from: (f64, f64)| {
+    // N falls on the cell's s-range [0, t] (every coefficient of N_s there
+    // below zero by more than its rounding).
+    let falls_until = |t: f64| {
+        let mut before = ns.clone();
+        before.restrict_in_place(0, 0.0, t);
+        before.bounds().1 + 4.0 * p as f64 * slack < 0.0
+    };
+    let at = |t: f64, from: (f64, f64)| {
         let net = n.at_s(t);
         let x = minimize(&net, from, &model);
-        (net.eval(x.0, x.1), x, net)
+        let slope = ns.at_s(t).eval(x.0, x.1);
+        (net.eval(x.0, x.1), x, slope, net)
     };
-    let start = n.s_net(0);
-    let x0 = minimize(&start, (0.5, 0.5), &model);
-    let u0 = start.eval(x0.0, x0.1);
-    if u0 + slack <= hit {
-        return Examined::Contact(0.0, x0.0, x0.1);
+    let (mut t, mut lo, mut hi) = (0.0, 0.0, 1.0);
+    let (mut value, mut x, mut slope, mut net) = at(0.0, (0.5, 0.5));
+    if value + slack <= hit {
+        return Examined::Contact(0.0, x.0, x.1);
     }
-    let end = n.s_net(p);
-    let x1 = minimize(&end, x0, &model);
-    let u1 = end.eval(x1.0, x1.1);
-    // Clear at the cell's end and falling throughout: clear everywhere.
-    if u1 > hit && convex_lower_bound(&end, x1, &model) - slack > clear && falls(n) {
-        return Examined::Clear;
-    }
-    // A t where h(t) = min_x N(t, x) is a contact: the end, else the least
-    // h by regula falsi on h' = N_s at the minimizer (the envelope theorem),
-    // from h' < 0 at the start to h' > 0 at the end.
-    let slope = |t: f64, x: (f64, f64)| ns.at_s(t).eval(x.0, x.1);
-    let (mut inside, mut x_in) = (1.0, x1);
-    if u1 > hit {
-        let (mut lo, mut hi) = ((0.0, slope(0.0, x0)), (1.0, slope(1.0, x1)));
-        if !(lo.1 < 0.0 && hi.1 > 0.0) {
-            return Examined::Split;
-        }
-        let mut x = x0;
-        let mut found = false;
-        for _ in 0..NEWTON_STEPS {
-            let t = lo.0 - lo.1 * (hi.0 - lo.0) / (hi.1 - lo.1);
-            let (value, xt, _) = h(t, x);
-            x = xt;
-            if value + slack <= hit {
-                (inside, x_in, found) = (t, x, true);
-                break;
-            }
-            let g = slope(t, x);
-            if g < 0.0 {
-                lo = (t, g);
-            } else {
-                hi = (t, g);
-            }
-            if hi.0 - lo.0 <= 4.0 * f64::EPSILON {
-                break;
-            }
-        }
-        if !found {
-            return Examined::Split;
-        }
-    }
-    // Newton on h toward the middle of the band between the start (h above
-    // it) and `inside` (a contact), then the certificate on the cell cut at
-    // that t: N falls on it, and its end net (N at t) is bounded below by
-    // the convex model.
     let target = 0.5 * (clear + hit);
-    let (mut lo, mut hi) = (0.0, inside);
-    let mut t = inside;
-    let mut x = x_in;
-    let mut contact = (inside, x_in);
+    let mut found: Option<(f64, (f64, f64))> = None;
     for _ in 0..NEWTON_STEPS {
-        let (value, xt, net) = h(t, x);
-        x = xt;
         if value + slack <= hit {
-            contact = (t, x);
+            // A contact at t; certified when N falls on [0, t] and is above
+            // the clear level everywhere at t.
             if convex_lower_bound(&net, x, &model) - slack > clear {
-                let mut before = n.clone();
-                before.restrict_in_place(0, 0.0, t);
-                let cut = before.s_net(p);
-                let xc = minimize(&cut, x, &model);
-                let err = slack + 2.0 * (p as f64 + 1.0) * f64::EPSILON * n.max_abs();
-                if cut.eval(xc.0, xc.1) + err <= hit && convex_lower_bound(&cut, xc, &model) - err > clear && falls(&before) {
-                    return Examined::Contact(t, xc.0, xc.1);
+                if falls_until(t) {
+                    return Examined::Contact(t, x.0, x.1);
                 }
+                // At the root, but N does not fall on the whole cell before
+                // it: walking on will not change that.
+                found = Some((t, x));
                 break;
             }
+            found = Some((t, x));
         }
         if value > target {
             lo = t;
         } else {
             hi = t;
         }
-        let next = t - (value - target) / slope(t, x);
+        let next = if slope < 0.0 { t - (value - target) / slope } else { f64::INFINITY };
+        if next >= 1.0 && hi >= 1.0 {
+            // The root lies beyond the cell (or h rises here): the cell is
+            // clear if it is at its end and N falls throughout.
+            let (end_value, xe, _, end) = at(1.0, x);
+            if end_value > hit && convex_lower_bound(&end, xe, &model) - slack > clear && falls_until(1.0) {
+                return Examined::Clear;
+            }
+            break;
+        }
         t = if next > lo && next < hi { next } else { 0.5 * (lo + hi) };
+        (value, x, slope, net) = at(t, x);
         if hi - lo <= 4.0 * f64::EPSILON {
             break;
         }
     }
-    Examined::Found(contact.0, contact.1 .0, contact.1 .1)
+    match found {
+        Some((t, x)) => Examined::Found(t, x.0, x.1),
+        None => Examined::Split,
+    }
 }
 
 /// How N depends on (u, v) over a cell, the shape the end game needs: a
