@@ -58,11 +58,10 @@ use std::collections::BinaryHeap;
 use crate::bernstein::bivariate::Bernstein2;
 use crate::bernstein::trivariate::{self, Bernstein3};
 use crate::clip::hull::hull_sublevel;
-use crate::curve::{Curve, CurvePiece};
+use crate::curve::{Curve, CurvePiece, RationalBezierCurve};
 use crate::math;
 use crate::query::{Params, Place, QueryStats};
-use crate::surface::bvh::Aabb;
-use crate::surface::Surface;
+use crate::surface::{RationalBezierSurface, Surface};
 
 use super::SweptPlace;
 
@@ -232,13 +231,10 @@ pub(crate) fn first_contact_clip(path: &Curve, r: f64, surface: &Surface, tol: f
 /// farther apart than r + tol).
 #[inline(never)]
 fn patch_cell(context: &Piece, k: usize, r: f64) -> Option<Cell> {
-    let (curve, tol) = (&context.piece.bezier, context.tol);
-    let patch = &context.surface.patches[k].bezier;
+    let tol = context.tol;
+    let (ranges, curve, patch) = box_clip(&context.piece.bezier, &context.surface.patches[k].bezier, r + tol)?;
+    let (curve, patch) = (&curve, &patch);
     let (clo, chi) = curve.control_box();
-    let (plo, phi) = patch.control_box();
-    if (Aabb { lo: clo, hi: chi }).gap(&Aabb { lo: plo, hi: phi }) > r + tol {
-        return None;
-    }
     // Coordinates about the path's box center keep the coefficients small.
     let o = math::midpoint(&clo, &chi);
     let (wc, ws) = (curve.weight(), patch.weight());
@@ -271,9 +267,70 @@ fn patch_cell(context: &Piece, k: usize, r: f64) -> Option<Cell> {
     // rounding is below that many ulps of Σ_c max|D_c| max|E_c|.
     let terms = ((p + 1) * (m + 1) * (q + 1)) as f64;
     let err = (terms + 8.0) * f64::EPSILON * magnitude;
-    let mut cell = Cell { patch: k, s: [0.0, 1.0], u: [0.0, 1.0], v: [0.0, 1.0], n, err, clear: 0.0, hit: 0.0 };
+    let [s_range, u_range, v_range] = ranges;
+    let mut cell = Cell { patch: k, s: s_range, u: u_range, v: v_range, n, err, clear: 0.0, hit: 0.0 };
     (cell.clear, cell.hit) = context.levels(&cell);
     Some(cell)
+}
+
+/// Rounds of [`box_clip`] at most (each removes at least a fifth).
+const BOX_CLIP_ROUNDS: usize = 8;
+
+/// Clips the path piece's s-range and the patch's (u, v) box against each
+/// other's control boxes grown by `reach` = r + tol, by the hull of each
+/// coordinate's numerator against the box's faces: where the path's center
+/// is outside the patch's box grown by the reach (the patch lies in its
+/// control box), the gap is above tol; where the patch is outside the
+/// path's grown box, no center comes within the reach of it. Alternates
+/// until a round removes less than a fifth. Returns the ranges (piece-local
+/// s, patch-local u and v) with the piece and the patch restricted to them
+/// (None: the two are farther apart than the reach).
+fn box_clip(
+    curve: &RationalBezierCurve,
+    patch: &RationalBezierSurface,
+    reach: f64,
+) -> Option<([[f64; 2]; 3], RationalBezierCurve, RationalBezierSurface)> {
+    let mut ranges = [[0.0, 1.0]; 3];
+    let (mut curve, mut patch) = (curve.clone(), patch.clone());
+    for _ in 0..BOX_CLIP_ROUNDS {
+        let (plo, phi) = patch.control_box();
+        let mut keep: [(f64, f64); 3] = [(0.0, 1.0); 3];
+        for c in 0..3 {
+            let (x, w) = (&curve.numerators()[c], curve.weight());
+            let above = hull_sublevel(x.add_scaled(w, -(plo[c] - reach)).coeffs(), 0.0, false)?;
+            let below = hull_sublevel(x.add_scaled(w, -(phi[c] + reach)).coeffs(), 0.0, true)?;
+            keep[0] = (keep[0].0.max(above.0).max(below.0), keep[0].1.min(above.1).min(below.1));
+        }
+        let (clo, chi) = curve.restrict(keep[0].0, keep[0].1.max(keep[0].0)).control_box();
+        for c in 0..3 {
+            let (y, w) = (&patch.numerators()[c], patch.weight());
+            // Some coefficient of Y_c - (clo_c - R) W must reach 0 from
+            // below, and some of Y_c - (chi_c + R) W from above.
+            let above = y.add_scaled(w, -(clo[c] - reach));
+            let below = y.add_scaled(w, -(chi[c] + reach));
+            for (axis, (_, above_upper), (below_lower, _)) in
+                [(1, above.u_envelope(), below.u_envelope()), (2, above.v_envelope(), below.v_envelope())]
+            {
+                let up = hull_sublevel(&above_upper, 0.0, false)?;
+                let down = hull_sublevel(&below_lower, 0.0, true)?;
+                keep[axis] = (keep[axis].0.max(up.0).max(down.0), keep[axis].1.min(up.1).min(down.1));
+            }
+        }
+        if keep.iter().any(|(a, b)| a > b) {
+            return None;
+        }
+        let kept: f64 = keep.iter().map(|(a, b)| b - a).product();
+        let [(s0, s1), (u0, u1), (v0, v1)] = keep;
+        curve = curve.restrict(s0, s1);
+        patch = patch.restrict(u0, u1, v0, v1);
+        for (range, (a, b)) in ranges.iter_mut().zip(keep) {
+            *range = [lerp(*range, a), lerp(*range, b)];
+        }
+        if kept > CLIP_KEEP {
+            break;
+        }
+    }
+    Some((ranges, curve, patch))
 }
 
 /// One path piece against every patch.
