@@ -307,27 +307,23 @@ fn scale_by_binomials([p, m, n]: [usize; 3], c: &mut [f64], divide: bool) {
     }
 }
 
-/// out += the convolution of rows a and b (bicubic rows of 4 as arrays,
-/// the loops unrolled; any other length the same way).
+/// out += the convolution of rows a and b (bicubic rows of 4 written out;
+/// any other length by loops).
 #[inline]
 fn convolve_rows(a: &[f64], b: &[f64], out: &mut [f64]) {
-    #[inline(always)]
-    fn fixed<const A: usize, const B: usize>(a: &[f64], b: &[f64], out: &mut [f64]) {
-        let (a, b): (&[f64; A], &[f64; B]) = (a.try_into().expect("a row"), b.try_into().expect("a row"));
-        for (ka, x) in a.iter().enumerate() {
-            for (kb, y) in b.iter().enumerate() {
-                out[ka + kb] += x * y;
-            }
-        }
+    if let (&[a0, a1, a2, a3], &[b0, b1, b2, b3], [o0, o1, o2, o3, o4, o5, o6]) = (a, b, &mut *out) {
+        *o0 += a0 * b0;
+        *o1 += a0 * b1 + a1 * b0;
+        *o2 += a0 * b2 + a1 * b1 + a2 * b0;
+        *o3 += a0 * b3 + a1 * b2 + a2 * b1 + a3 * b0;
+        *o4 += a1 * b3 + a2 * b2 + a3 * b1;
+        *o5 += a2 * b3 + a3 * b2;
+        *o6 += a3 * b3;
+        return;
     }
-    match (a.len(), b.len()) {
-        (4, 4) => fixed::<4, 4>(a, b, out),
-        _ => {
-            for (ka, x) in a.iter().enumerate() {
-                for (o, y) in out[ka..ka + b.len()].iter_mut().zip(b) {
-                    *o += x * y;
-                }
-            }
+    for (ka, x) in a.iter().enumerate() {
+        for (o, y) in out[ka..ka + b.len()].iter_mut().zip(b) {
+            *o += x * y;
         }
     }
 }

@@ -297,22 +297,44 @@ fn box_clip(
         let mut keep: [(f64, f64); 3] = [(0.0, 1.0); 3];
         for c in 0..3 {
             let (x, w) = (&curve.numerators()[c], curve.weight());
-            let above = hull_sublevel(x.add_scaled(w, -(plo[c] - reach)).coeffs(), 0.0, false)?;
-            let below = hull_sublevel(x.add_scaled(w, -(phi[c] + reach)).coeffs(), 0.0, true)?;
+            // Some coefficient of X_c - (plo_c - R) W must reach 0 from
+            // below, and some of X_c - (phi_c + R) W from above (for a
+            // polynomial piece, X_c itself the levels times the weight).
+            let (above, below) = if w.degree() == 0 {
+                let w0 = w.coeffs()[0];
+                (hull_sublevel(x.coeffs(), (plo[c] - reach) * w0, false)?, hull_sublevel(x.coeffs(), (phi[c] + reach) * w0, true)?)
+            } else {
+                (
+                    hull_sublevel(x.add_scaled(w, -(plo[c] - reach)).coeffs(), 0.0, false)?,
+                    hull_sublevel(x.add_scaled(w, -(phi[c] + reach)).coeffs(), 0.0, true)?,
+                )
+            };
             keep[0] = (keep[0].0.max(above.0).max(below.0), keep[0].1.min(above.1).min(below.1));
         }
-        let (clo, chi) = curve.restrict(keep[0].0, keep[0].1.max(keep[0].0)).control_box();
+        if keep[0].0 > keep[0].1 {
+            return None;
+        }
+        curve = curve.restrict(keep[0].0, keep[0].1);
+        let (clo, chi) = curve.control_box();
         for c in 0..3 {
             let (y, w) = (&patch.numerators()[c], patch.weight());
-            // Some coefficient of Y_c - (clo_c - R) W must reach 0 from
-            // below, and some of Y_c - (chi_c + R) W from above.
-            let above = y.add_scaled(w, -(clo[c] - reach));
-            let below = y.add_scaled(w, -(chi[c] + reach));
-            for (axis, (_, above_upper), (below_lower, _)) in
-                [(1, above.u_envelope(), below.u_envelope()), (2, above.v_envelope(), below.v_envelope())]
-            {
-                let up = hull_sublevel(&above_upper, 0.0, false)?;
-                let down = hull_sublevel(&below_lower, 0.0, true)?;
+            // The same for the patch's projections onto u and v.
+            let (lo_level, hi_level) = (clo[c] - reach, chi[c] + reach);
+            let chains = if w.degree_u() + w.degree_v() == 0 {
+                let w0 = w.coeffs()[0];
+                let (u, v) = (y.u_envelope(), y.v_envelope());
+                [(u.1, lo_level * w0, u.0, hi_level * w0), (v.1, lo_level * w0, v.0, hi_level * w0)]
+            } else {
+                let w = &w.elevate_to(y.degree_u(), y.degree_v());
+                let (au, av) =
+                    (Bernstein2::combined_u_envelope(1.0, y, -lo_level, w), Bernstein2::combined_v_envelope(1.0, y, -lo_level, w));
+                let (bu, bv) =
+                    (Bernstein2::combined_u_envelope(1.0, y, -hi_level, w), Bernstein2::combined_v_envelope(1.0, y, -hi_level, w));
+                [(au.1, 0.0, bu.0, 0.0), (av.1, 0.0, bv.0, 0.0)]
+            };
+            for (axis, (upper, up_level, lower, down_level)) in [1, 2].into_iter().zip(chains) {
+                let up = hull_sublevel(&upper, up_level, false)?;
+                let down = hull_sublevel(&lower, down_level, true)?;
                 keep[axis] = (keep[axis].0.max(up.0).max(down.0), keep[axis].1.min(up.1).min(down.1));
             }
         }
@@ -320,8 +342,7 @@ fn box_clip(
             return None;
         }
         let kept: f64 = keep.iter().map(|(a, b)| b - a).product();
-        let [(s0, s1), (u0, u1), (v0, v1)] = keep;
-        curve = curve.restrict(s0, s1);
+        let [_, (u0, u1), (v0, v1)] = keep;
         patch = patch.restrict(u0, u1, v0, v1);
         for (range, (a, b)) in ranges.iter_mut().zip(keep) {
             *range = [lerp(*range, a), lerp(*range, b)];
@@ -477,6 +498,9 @@ fn end_game(context: &Piece, cell: &Cell) -> Examined {
     let slack = cell.err + 8.0 * (p + m + q) as f64 * f64::EPSILON * n.max_abs();
     let Some(model) = UvModel::of(n, slack) else { return Examined::Split };
     let (clear, hit) = context.levels(cell);
+    // A minimization may stop once its step gains less than this: far
+    // inside the band between the levels.
+    let enough = 1e-3 * (hit - clear);
     let ns = n.derivative(0);
     // N falls on the cell's s-range [0, t] (every coefficient of N_s there
     // below zero by more than its rounding).
@@ -487,7 +511,7 @@ fn end_game(context: &Piece, cell: &Cell) -> Examined {
     };
     let at = |t: f64, from: (f64, f64)| {
         let net = n.at_s(t);
-        let x = minimize(&net, from, &model);
+        let x = minimize(&net, from, &model, enough);
         let slope = ns.at_s(t).eval(x.0, x.1);
         (net.eval(x.0, x.1), x, slope, net)
     };
@@ -588,8 +612,10 @@ impl UvModel {
 
 /// The minimizer over \[0, 1\]² of a net of the shape `model` describes,
 /// by projected Newton on its free coordinates from `start` (a free
-/// coordinate at a bound with the gradient pointing out stays there).
-fn minimize(net: &Bernstein2, start: (f64, f64), model: &UvModel) -> (f64, f64) {
+/// coordinate at a bound with the gradient pointing out stays there),
+/// until a step is shorter than [`MINIMIZE_STEP`] or gains less than
+/// `enough`.
+fn minimize(net: &Bernstein2, start: (f64, f64), model: &UvModel, enough: f64) -> (f64, f64) {
     let (mut x, mut y) = (model.fixed[0].unwrap_or(start.0), model.fixed[1].unwrap_or(start.1));
     for _ in 0..MINIMIZE_STEPS {
         let [_, gx, gy, hxx, hxy, hyy] = net.eval_with_hessian(x, y);
@@ -609,8 +635,10 @@ fn minimize(net: &Bernstein2, start: (f64, f64), model: &UvModel) -> (f64, f64) 
         };
         let (nx, ny) = ((x + dx).clamp(0.0, 1.0), (y + dy).clamp(0.0, 1.0));
         let moved = (nx - x).abs() + (ny - y).abs();
+        // The Newton decrement: what the step still gains.
+        let gain = -(gx * (nx - x) + gy * (ny - y));
         (x, y) = (nx, ny);
-        if moved <= MINIMIZE_STEP {
+        if moved <= MINIMIZE_STEP || gain <= enough {
             break;
         }
     }
