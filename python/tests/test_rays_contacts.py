@@ -322,10 +322,10 @@ def test_the_gil_is_released_during_ray_and_contact_batches(gil_probe):
     o = rng.uniform(-4, 4, (50000, 3)) + np.array([0.0, 0.0, 8.0])
     d = np.array([0.0, 0.0, 1.5]) - o
     gil_probe(lambda: teapot.raycasts(o, d, threads=1))
-    # Dropped onto the lid and the body (hits, about a millisecond each):
-    # enough of them for a batch of well over 50 ms.
-    starts = np.column_stack([rng.uniform(-1.0, 1.0, (400, 2)), np.full(400, 6.0)])
-    gil_probe(lambda: teapot.first_contacts_parabolas(starts, np.zeros((400, 3)), 0.2, duration=1.5, threads=1))
+    # Dropped onto the lid and the body (hits, about 0.1 ms each): enough
+    # of them for a batch of well over 50 ms.
+    starts = np.column_stack([rng.uniform(-1.0, 1.0, (4000, 2)), np.full(4000, 6.0)])
+    gil_probe(lambda: teapot.first_contacts_parabolas(starts, np.zeros((4000, 3)), 0.2, duration=1.5, threads=1))
 
 
 # ---------------------------------------------------------------- curves in the plane

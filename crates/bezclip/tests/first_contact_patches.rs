@@ -123,3 +123,46 @@ fn first_contacts_with_random_rational_patches_match_dense_sampling() {
     // The paths are aimed through the patches: most hit, a few pass by.
     assert!(hits >= 24 && misses >= 4, "hits {hits}, misses {misses}");
 }
+
+/// The flat bicubic patch z = 0 over [0, 1]², control points spaced
+/// unevenly in u (an exact but non-uniform parametrization).
+fn flat_patch() -> RefPatch {
+    let xs = [0.0, 0.15, 0.6, 1.0];
+    RefPatch::polynomial((0..4).map(|i| (0..4).map(|j| [xs[i], j as f64 / 3.0, 0.0]).collect()).collect())
+}
+
+fn segment(a: V3, b: V3) -> RefCurve {
+    RefCurve { pts: vec![a, b], w: vec![1.0, 1.0] }
+}
+
+/// Closed forms where the contact lies on the patch's edge, at its corner,
+/// on its face from below, and at the path's start (the ball starts
+/// inside): the cases where the end game fixes a coordinate, or the first
+/// cell is already a contact.
+#[test]
+fn edge_corner_face_and_start_contacts_match_closed_forms() {
+    let patch = flat_patch();
+    let r = 0.2;
+    // Along x at z = 0 toward the edge x = 0: touches when the center is at
+    // x = -r, s = (1 - r) / 1.5.
+    let edge = first_contact(&segment([-1.0, 0.5, 0.0], [0.5, 0.5, 0.0]), r, &patch).0;
+    let c = edge.contact.expect("edge hit");
+    assert!((c.time - (1.0 - r) / 1.5).abs() <= 1e-8, "edge: s = {}", c.time);
+    assert!(dist(&c.at.point, &[0.0, 0.5, 0.0]) <= 1e-6, "edge: at {:?}", c.at.point);
+    // Along the diagonal at z = 0 toward the corner: touches when
+    // |(x, x)| = r, x = -r/√2, s = (1 - r/√2) / 1.5.
+    let corner = first_contact(&segment([-1.0, -1.0, 0.0], [0.5, 0.5, 0.0]), r, &patch).0;
+    let c = corner.contact.expect("corner hit");
+    assert!((c.time - (1.0 - r / 2f64.sqrt()) / 1.5).abs() <= 1e-8, "corner: s = {}", c.time);
+    assert!(norm(&c.at.point) <= 1e-6, "corner: at {:?}", c.at.point);
+    // Up from below through the face: touches at z = -r.
+    let below = first_contact(&segment([0.3, 0.6, -1.0], [0.5, 0.4, 1.0]), r, &patch).0;
+    let c = below.contact.expect("face hit");
+    assert!((c.time - (1.0 - r) / 2.0).abs() <= 1e-8, "below: s = {}", c.time);
+    assert!((c.center[2] + r).abs() <= 1e-8);
+    // Starting inside (center 0.05 above the face, radius 0.2): s = 0.
+    let inside = first_contact(&segment([0.3, 0.4, 0.05], [0.6, 0.5, 1.0]), r, &patch).0;
+    let c = inside.contact.expect("a hit at the start");
+    assert_eq!(c.time, 0.0, "inside: s = {}", c.time);
+    assert!((c.at.point[2]).abs() <= 1e-12 && dist(&c.center, &c.at.point) <= r);
+}

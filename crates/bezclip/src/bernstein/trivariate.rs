@@ -212,7 +212,7 @@ impl Bernstein3 {
     }
 
     /// Restricts `axis` to \[a, b\] ⊆ \[0, 1\], reparametrized to \[0, 1\],
-    /// in place ([`restrict_in_place`] on every line along it).
+    /// in place ([`super::restrict_in_place`] on every line along it).
     pub fn restrict_in_place(&mut self, axis: usize, a: f64, b: f64) {
         if (a <= 0.0 && b >= 1.0) || self.degree[axis] == 0 {
             return;

@@ -11,47 +11,59 @@
 //! ```
 //!
 //! (W = W_C W_S > 0) is a trivariate Bernstein polynomial of degrees
-//! (2p, 2m, 2n) ([`Bernstein3`]). The ball touches the patch at the first s
-//! where N(s, ·, ·) reaches zero. With tol the tolerance, a place counts as
-//! *clear* when N > -(2r·tol - tol²) W² (the gap above -tol) and as a
-//! *contact* when N <= (2r·tol + tol²) W² (the gap at most tol).
+//! (2p, 2m, 2n) ([`Bernstein3`], formed by [`trivariate::sum_of_squares`]
+//! or [`trivariate::dot`]). The ball touches the patch at the first s where
+//! N(s, ·, ·) reaches zero. With tol the tolerance, a place is *clear* when
+//! N > (tol² - 2r·tol) W² (the gap above -tol) and a *contact* when
+//! N <= (tol² + 2r·tol) W² (the gap at most tol).
 //!
-//! # Clipping
+//! # Box clipping
 //!
-//! Each box of (s, u, v) holds N restricted to it. Every coefficient above
-//! the clear level proves the box clear. Otherwise each axis is clipped by
+//! Before N is formed, the piece's s-range and the patch's (u, v) box are
+//! clipped against each other's control boxes grown by r + tol
+//! ([`box_clip`]: the hull of each coordinate's numerator against the box
+//! faces). This cheap step, on the nets of the path and the patch, does
+//! what the first clips of N would do on its far larger net.
+//!
+//! # Clipping N
+//!
+//! Each cell of (s, u, v) holds N restricted to it. Every coefficient above
+//! the clear level proves the cell clear. Otherwise each axis is clipped by
 //! the lower hull of the coefficients' projection onto it
 //! ([`Bernstein3::axis_minimums`], [`hull_sublevel`]): outside the hull's
 //! sublevel interval N is above the clear level. A clip that keeps more
-//! than [`CLIP_KEEP`] of the box is followed by a split of the axis along
-//! which N varies most. Boxes wait in order of their first s, so a box is
-//! examined only while it may start before the best contact found; the
-//! first contact is the earliest one once no box starts before it.
+//! than [`CLIP_KEEP`] of the cell hands it to the end game, and a cell the
+//! end game does not decide is split across the axis along which N varies
+//! most. Cells wait in order of their first s and are cut at the earliest
+//! contact found so far; the first contact is the earliest one once no cell
+//! starts before it.
 //!
 //! # The end game
 //!
 //! Near a transversal contact the uv boxes would have to shrink to about
 //! sqrt(tol) before their coefficients pin N within the band of the
-//! tolerance. Instead, a box where
-//! - N_s < 0 (every coefficient of the s-derivative: the ball approaches
-//!   every point of the box's patch part), and
-//! - N(s, ·, ·) is convex with Hessian >= λ > 0 over the whole box (from
-//!   the second differences of the coefficients)
-//!
-//! is decided by Newton's method: h(s) = min over the box's (u, v) of N
-//! is strictly decreasing, each value found by projected Newton in (u, v)
-//! and bounded below by the convex model N(x) + ∇N·d + λ|d|²/2, and s
-//! steps by Newton on h (h' = N_s at the minimizer, the envelope theorem).
-//! At the s* where the found minimum is at most the contact level and the
-//! lower bound is above the clear level, the box holds a contact at s* and
-//! is clear before it (N(s, x) > N(s*, x) >= the bound for s < s*).
+//! tolerance. Instead, on a cell where N's dependence on (u, v) has a
+//! shape that Newton's method can certify ([`UvModel`]: convex with
+//! Hessian >= λ > 0 from the second differences of the coefficients, or
+//! monotone across an edge or corner where the contact lies), the function
+//! h(s) = min over the cell's (u, v) of N is walked by Newton's method in s
+//! (h' = N_s at the minimizer, the envelope theorem), each h by projected
+//! Newton in (u, v) and bounded below by the convex model
+//! N(x) + ∇N·d + λ|d|²/2. At the s* where the found minimum is at most the
+//! contact level and the lower bound is above the clear level, the cell
+//! holds a contact at s*; it is clear before s* when N_s < 0 on the cell
+//! up to s* (every coefficient: then N(s, x) > N(s*, x) >= the bound for
+//! s < s*). Without that proof the contact still bounds the answer, and
+//! the cell before it is split again; once the ball moves less than tol/2
+//! over that part, the contact is within the tolerance of the first one.
 //!
 //! # Roundoff and limits
 //!
-//! Each box carries a bound on the coefficients' rounding (the products'
+//! Each cell carries a bound on the coefficients' rounding (the products'
 //! sums, then each restriction's de Casteljau levels), added to every
-//! comparison. A piece that needs more than [`MAX_BOXES`] boxes is left
-//! undecided: the caller answers it by the subdivision sweep.
+//! comparison. A piece that needs more than [`MAX_BOXES`] cells is left
+//! undecided: the caller answers it by the subdivision sweep
+//! ([`super::sweep`]).
 
 use std::collections::BinaryHeap;
 
@@ -61,15 +73,16 @@ use crate::clip::hull::hull_sublevel;
 use crate::curve::{Curve, CurvePiece, RationalBezierCurve};
 use crate::math;
 use crate::query::{Params, Place, QueryStats};
+use crate::surface::bvh::Aabb;
 use crate::surface::{RationalBezierSurface, Surface};
 
 use super::SweptPlace;
 
-/// Most boxes one path piece examines before it is left undecided.
+/// Most cells one path piece examines before it is left undecided.
 pub const MAX_BOXES: usize = 4096;
 
-/// A clip that keeps more than this share of a box's volume is followed by
-/// a split.
+/// A clip that keeps more than this share of a cell's volume ends its
+/// clipping (the end game, else a split, follows).
 const CLIP_KEEP: f64 = 0.8;
 
 /// Newton steps in s of one end game.
@@ -90,7 +103,7 @@ pub(crate) enum ClipOutcome {
     Contact(SweptPlace),
     /// No contact on the path.
     Clear,
-    /// More than [`MAX_BOXES`] boxes: not decided here.
+    /// More than [`MAX_BOXES`] cells: not decided here.
     Undecided,
 }
 
@@ -114,9 +127,8 @@ struct Cell {
 
 impl Cell {
     /// Restricts one axis to the local interval \[a, b\] (kept at least a
-    /// few ulps wide).
-    /// `magnitude` bounds the coefficients' size (their rounding grows by
-    /// that much times a few ulps a de Casteljau level).
+    /// few ulps wide). `magnitude` bounds the coefficients' size (their
+    /// rounding grows by that much times a few ulps a de Casteljau level).
     fn restrict(&mut self, axis: usize, a: f64, b: f64, magnitude: f64) {
         let b = b.min(1.0);
         let a = a.max(0.0).min(b - 4.0 * f64::EPSILON).max(0.0);
@@ -133,9 +145,7 @@ impl Cell {
         };
         *range = [lerp(*range, a), lerp(*range, b)];
     }
-}
 
-impl Cell {
     /// A corner (x, y) of the uv box where N at the cell's first s is at
     /// most the contact level.
     fn start_corner_contact(&self) -> Option<(f64, f64)> {
@@ -227,9 +237,8 @@ pub(crate) fn first_contact_clip(path: &Curve, r: f64, surface: &Surface, tol: f
     ClipOutcome::Clear
 }
 
-/// N on the whole box of one patch (None when the control boxes are
-/// farther apart than r + tol).
-#[inline(never)]
+/// N on the part of the piece and of patch `k` that [`box_clip`] leaves
+/// (None when it proves them farther apart than r + tol).
 fn patch_cell(context: &Piece, k: usize, r: f64) -> Option<Cell> {
     let tol = context.tol;
     let (ranges, curve, patch) = box_clip(&context.piece.bezier, &context.surface.patches[k].bezier, r + tol)?;
@@ -364,7 +373,18 @@ fn piece_contact(piece: &CurvePiece, r: f64, surface: &Surface, tol: f64, stats:
         tol,
         speed: piece.bezier.speed_bound(),
     };
-    let mut heap: BinaryHeap<ByStart> = (0..surface.patches.len()).filter_map(|k| patch_cell(&context, k, r)).map(ByStart).collect();
+    // The patches whose boxes come within r + tol of the path's (the
+    // surface's box hierarchy), each clipped against the path.
+    let (lo, hi) = piece.bezier.control_box();
+    let path_box = Aabb { lo, hi };
+    let mut heap: BinaryHeap<ByStart> = BinaryHeap::new();
+    surface.bvh().search(
+        |b| b.gap(&path_box) <= r + tol,
+        |k| {
+            heap.extend(patch_cell(&context, k, r).map(ByStart));
+            false
+        },
+    );
     let mut best: Option<(f64, SweptPlace)> = None;
     let mut examined = 0usize;
     while let Some(ByStart(mut cell)) = heap.pop() {
@@ -443,7 +463,6 @@ fn contact_place(piece: &CurvePiece, surface: &Surface, cell: &Cell, t: f64, x: 
 
 /// Clips a cell until a clip keeps most of it, then decides it by the end
 /// game or asks for a split.
-#[inline(never)]
 fn examine(context: &Piece, cell: &mut Cell, stats: &mut QueryStats) -> Examined {
     loop {
         stats.clips += 1;
@@ -491,7 +510,6 @@ fn examine(context: &Piece, cell: &mut Cell, stats: &mut QueryStats) -> Examined
 /// it is for a ball approaching a surface, the walk stays before the root
 /// and reaches it quadratically; where a step overshoots past the band,
 /// the root is bracketed and the walk goes on safeguarded by bisection.
-#[inline(never)]
 fn end_game(context: &Piece, cell: &Cell) -> Examined {
     let n = &cell.n;
     let [p, m, q] = n.degree();
