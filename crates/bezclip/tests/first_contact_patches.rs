@@ -63,12 +63,29 @@ fn random_path(rng: &mut ChaCha8Rng, kind: usize) -> RefCurve {
 
 #[test]
 fn first_contacts_with_random_rational_patches_match_dense_sampling() {
-    let mut rng = ChaCha8Rng::seed_from_u64(20261213);
+    let (hits, misses) = check_random_cases(20261213, 48, 0.2, &[0, 1, 2, 3]);
+    // The paths are aimed through the patches: most hit, a few pass by.
+    assert!(hits >= 24 && misses >= 4, "hits {hits}, misses {misses}");
+}
+
+/// Polynomial patches and paths: the clearance of a miss comes from the
+/// trivariate branch and bound there (rational ones use the sweep).
+#[test]
+fn first_contacts_and_clearances_with_random_polynomial_patches_match_dense_sampling() {
+    let (hits, misses) = check_random_cases(7, 36, 1.0, &[0, 1, 3, 3]);
+    assert!(hits >= 12 && misses >= 8, "hits {hits}, misses {misses}");
+}
+
+/// Runs `count` random cases (patch weights log-uniform in [w, 1/w] for
+/// w < 1, all 1 for w = 1; path kinds cycled from `kinds`) and checks each
+/// against dense sampling (see the module doc): (hits, misses).
+fn check_random_cases(seed: u64, count: usize, w: f64, kinds: &[usize]) -> (usize, usize) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (mut hits, mut misses) = (0, 0);
-    for case in 0..48 {
+    for case in 0..count {
         let (m, n) = (1 + case % 3, 1 + (case / 3) % 3);
-        let patch = random_patch(&mut rng, m, n, 0.2, 5.0);
-        let path = random_path(&mut rng, case % 4);
+        let patch = random_patch(&mut rng, m, n, w.min(1.0 / w), w.max(1.0 / w));
+        let path = random_path(&mut rng, kinds[case % kinds.len()]);
         let r = rng.gen_range(0.05..0.4);
         let (res, _) = first_contact(&path, r, &patch);
         let samples: Vec<(f64, f64)> = (0..=SAMPLES)
@@ -120,8 +137,7 @@ fn first_contacts_with_random_rational_patches_match_dense_sampling() {
             _ => panic!("{what}: neither a hit nor a clearance"),
         }
     }
-    // The paths are aimed through the patches: most hit, a few pass by.
-    assert!(hits >= 24 && misses >= 4, "hits {hits}, misses {misses}");
+    (hits, misses)
 }
 
 /// The flat bicubic patch z = 0 over [0, 1]², control points spaced

@@ -14,7 +14,7 @@
 //! one axis, bounds p's projection onto that axis (the chain that clipping
 //! meets with a level).
 
-use super::bivariate::{net_second_derivative_bounds, restrict_rows, restrict_within_rows, Bernstein2};
+use super::bivariate::{net_second_derivative_bounds, restrict_rows, restrict_within_rows, Bernstein2, TensorJet};
 use super::{binomial, Bernstein, Coeffs};
 
 /// A polynomial in (s, u, v) on \[0, 1\]³ in the tensor-product Bernstein
@@ -278,6 +278,39 @@ impl Bernstein3 {
         self.at_s(s).eval(u, v)
     }
 
+    /// p, its gradient (∂s, ∂u, ∂v) and its Hessian (ss, su, sv, uu, uv, vv)
+    /// at (s, u, v): the s-lines summed against the basis and its first two
+    /// derivatives, then each net's jet in (u, v) ([`TensorJet`]).
+    pub fn jet(&self, s: f64, u: f64, v: f64) -> (f64, [f64; 3], [f64; 6]) {
+        let [p, m, n] = self.degree;
+        let len = (m + 1) * (n + 1);
+        let (mut b, mut d, mut dd): (Coeffs, Coeffs, Coeffs) =
+            (smallvec::smallvec![0.0; p + 1], smallvec::smallvec![0.0; p + 1], smallvec::smallvec![0.0; p + 1]);
+        super::basis_with_derivatives_into(p, s, &mut b, &mut d, &mut dd);
+        let (mut g0, mut g1, mut g2) = (vec![0.0; len], vec![0.0; len], vec![0.0; len]);
+        for (i, net) in self.coeffs.chunks_exact(len).enumerate() {
+            for (k, c) in net.iter().enumerate() {
+                g0[k] += b[i] * c;
+                g1[k] += d[i] * c;
+                g2[k] += dd[i] * c;
+            }
+        }
+        let jet = TensorJet::new(m, n, u, v);
+        let [f, fu, fv, fuu, fuv, fvv] = jet.eval_with_hessian(&g0);
+        let [fs, fsu, fsv, _, _, _] = jet.eval_with_hessian(&g1);
+        let fss = jet.eval_with_hessian(&g2)[0];
+        (f, [fs, fu, fv], [fss, fsu, fsv, fuu, fuv, fvv])
+    }
+
+    /// Ranges of the second derivatives over the cube from the coefficients:
+    /// (min, max) of the nets of p_ss, p_su, p_sv, p_uu, p_uv, p_vv (each
+    /// value a convex combination of its net), in the order of
+    /// [`Bernstein3::jet`]'s Hessian.
+    pub fn second_derivative_ranges(&self) -> [(f64, f64); 6] {
+        let d = [self.derivative(0), self.derivative(1), self.derivative(2)];
+        [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)].map(|(a, b)| d[a].derivative(b).bounds())
+    }
+
     /// Lower bounds of the (u, v) Hessian over the whole cube:
     /// (min p_uu, min p_vv, max |p_uv|), from each s-net's coefficient
     /// bounds (p's Hessian at any s is a convex combination of theirs).
@@ -463,6 +496,38 @@ mod tests {
         for [s, u, v] in POINTS {
             let expected: f64 = parts.iter().map(|p| direct(p, s, u, v).powi(2)).sum();
             assert!((direct(&squares, s, u, v) - expected).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn jet_and_second_derivative_bounds_match_differences() {
+        let p = sample([3, 2, 4], 9);
+        let f = |x: [f64; 3]| direct(&p, x[0], x[1], x[2]);
+        let x = [0.3, 0.55, 0.7];
+        let (value, grad, hess) = p.jet(x[0], x[1], x[2]);
+        assert!((value - f(x)).abs() < 1e-13);
+        let h = 1e-4;
+        let shifted = |a: usize, da: f64, b: usize, db: f64| {
+            let mut y = x;
+            y[a] += da;
+            y[b] += db;
+            f(y)
+        };
+        for a in 0..3 {
+            let numeric = (shifted(a, h, a, 0.0) - shifted(a, -h, a, 0.0)) / (2.0 * h);
+            assert!((grad[a] - numeric).abs() < 1e-6, "gradient {a}");
+        }
+        for (k, (a, b)) in [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)].into_iter().enumerate() {
+            let numeric = (shifted(a, h, b, h) - shifted(a, h, b, -h) - shifted(a, -h, b, h) + shifted(a, -h, b, -h)) / (4.0 * h * h);
+            assert!((hess[k] - numeric).abs() < 1e-4, "hessian {a}{b}: {} vs {numeric}", hess[k]);
+        }
+        let ranges = p.second_derivative_ranges();
+        for g in 0..=4 {
+            let t = g as f64 / 4.0;
+            let (_, _, hh) = p.jet(t, 1.0 - t, 0.5 * t);
+            for (value, (lo, hi)) in hh.iter().zip(ranges) {
+                assert!(*value >= lo - 1e-9 && *value <= hi + 1e-9);
+            }
         }
     }
 

@@ -149,7 +149,7 @@ pub fn first_contact_mesh(
     if let Some(c) = first_contact_sweep(&swept.path, swept.radius, &target, opts, stats)? {
         return Ok(FirstContactResult::hit(c));
     }
-    let (gap, at) = min_gap_sweep(&swept.path, swept.radius, &target, opts, stats)?.ok_or_else(|| QueryError::Unsupported {
+    let (gap, at) = min_gap_sweep(&swept.path, swept.radius, &target, None, opts, stats)?.ok_or_else(|| QueryError::Unsupported {
         op: "first_contact".into(),
         a: "swept_sphere".into(),
         b: "triangle_mesh without triangles".into(),

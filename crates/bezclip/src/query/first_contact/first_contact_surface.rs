@@ -23,6 +23,7 @@ use crate::shape::{Sphere, SweptSphere};
 use crate::surface::distance_nets::DistanceNets;
 use crate::surface::{RationalBezierSurface, Surface, SurfacePatch};
 
+use super::clearance_clip::{min_gap_clip, Clearance};
 use super::contact_clip::{first_contact_clip, ClipOutcome};
 use super::sweep::{first_contact_sweep, min_gap_sweep, SweepTarget};
 use super::FirstContactResult;
@@ -238,7 +239,10 @@ pub fn first_contact_surface(
             }
         }
     }
-    let (gap, at) = min_gap_sweep(&swept.path, swept.radius, &target, opts, stats)?
-        .ok_or_else(|| crate::query::distance::distance_surface_point::no_patches("first_contact"))?;
+    let clearance = match min_gap_clip(&swept.path, swept.radius, surface, opts.tolerance, stats) {
+        Clearance::Found(gap, at) => Some((gap, at)),
+        Clearance::Undecided(seed) => min_gap_sweep(&swept.path, swept.radius, &target, seed, opts, stats)?,
+    };
+    let (gap, at) = clearance.ok_or_else(|| crate::query::distance::distance_surface_point::no_patches("first_contact"))?;
     Ok(FirstContactResult::miss(gap.max(0.0), at))
 }

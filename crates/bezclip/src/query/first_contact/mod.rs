@@ -40,6 +40,7 @@
 //! of where the gap first reaches zero within tol); the clearance is within
 //! tol of the true minimum.
 
+mod clearance_clip;
 mod contact_clip;
 pub mod first_contact_curve;
 pub mod first_contact_mesh;

@@ -338,17 +338,19 @@ fn gap_at<T: SweepTarget>(
 
 /// The smallest gap g(s) = dist(C(s), target) - r over the whole path and
 /// where it occurs (None: the target holds no point), by branch and bound
-/// (see the module doc); within the tolerance of the minimum.
+/// (see the module doc); within the tolerance of the minimum. `seed` is a
+/// gap already found (an upper bound that prunes from the start).
 pub(crate) fn min_gap_sweep<T: SweepTarget>(
     path: &Curve,
     r: f64,
     target: &T,
+    seed: Option<(f64, SweptPlace)>,
     opts: &QueryOptions,
     stats: &mut QueryStats,
 ) -> Result<Option<(f64, SweptPlace)>, QueryError> {
     let tol = opts.tolerance;
     let roots = target.parts();
-    let mut best: Option<(f64, SweptPlace)> = None;
+    let mut best: Option<(f64, SweptPlace)> = seed;
     let consider = |cand: Option<(f64, SweptPlace)>, best: &mut Option<(f64, SweptPlace)>| {
         if let Some(c) = cand {
             if best.as_ref().is_none_or(|b| c.0 < b.0) {
