@@ -18,6 +18,12 @@
 //!   clipping solver.
 //! - **Plane** ([`first_contact_plane()`]): the signed distance d(s) (equation
 //!   6) meets ±r: the first zero of d - r or d + r.
+//! - **Surface** ([`first_contact_surface()`], `contact_clip.rs`): one
+//!   trivariate numerator N(s, u, v) = W²(|C - S|² - r²) per path piece
+//!   and patch, clipped in (s, u, v) in order of first s and finished by a
+//!   certified Newton end game; a miss's clearance by branch and bound on
+//!   the same squared distance (`clearance_clip.rs`, polynomial shapes).
+//!   The subdivision below is their fallback.
 //! - **Curve, surface, mesh, metaballs** (the `*_curve`, `*_surface`,
 //!   `*_mesh`, `*_metaballs` files): subdivision of s, each path piece
 //!   bounded by the ball of its control points (center m, radius ρ: the
