@@ -182,3 +182,62 @@ fn edge_corner_face_and_start_contacts_match_closed_forms() {
     assert_eq!(c.time, 0.0, "inside: s = {}", c.time);
     assert!((c.at.point[2]).abs() <= 1e-12 && dist(&c.center, &c.at.point) <= r);
 }
+
+/// A model of nine bicubic patches (a height field over [0, 3]²), the
+/// patches sharing edges: the cells of several patches wait in one queue,
+/// and a contact or a clearance may lie on a seam.
+#[test]
+fn first_contacts_with_a_many_patch_model_match_dense_sampling() {
+    let patches = height_field(3);
+    let surface = Shape::Surface(kernel_surface(&patches));
+    let gap = |x: &V3, r: f64| {
+        patches.iter().map(|p| dense_min(2, 12, 2, &|uv: &[f64]| sub(&p.eval(uv[0], uv[1]), x)).1).fold(f64::INFINITY, f64::min) - r
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let (mut hits, mut misses) = (0, 0);
+    for case in 0..15 {
+        let a = [rng.gen_range(0.2..2.8), rng.gen_range(0.2..2.8), rng.gen_range(0.6..1.0)];
+        let low = if case % 3 == 0 { rng.gen_range(0.4..0.7) } else { -0.6 };
+        let b = [rng.gen_range(0.2..2.8), rng.gen_range(0.2..2.8), low];
+        let mid = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), a[2] + 0.3];
+        let path = if case % 2 == 0 { segment(a, b) } else { RefCurve { pts: vec![a, mid, b], w: vec![1.0; 3] } };
+        let r = rng.gen_range(0.1..0.25);
+        let mut stats = QueryStats::default();
+        let swept = Shape::SweptSphere(SweptSphere { radius: r, path: path.kernel() });
+        let res = match run(Op::FirstContact, &swept, &surface, &QueryOptions::with_tolerance(TOL), &mut stats) {
+            Ok(Answer::FirstContact(res)) => res,
+            other => panic!("case {case}: {other:?}"),
+        };
+        let n = SAMPLES / 2;
+        let samples: Vec<(f64, f64)> = (0..=n)
+            .map(|k| {
+                let s = k as f64 / n as f64;
+                (s, gap(&path.eval(s), r))
+            })
+            .collect();
+        let first_penetration = samples.iter().find(|(_, g)| *g < -REF_ACCURACY).map(|(s, _)| *s);
+        match (&res.contact, &res.clearance) {
+            (Some(c), _) => {
+                hits += 1;
+                let g = gap(&c.center, r);
+                assert!(g.abs() <= REF_ACCURACY, "case {case}: the gap at the contact s = {} is {g:e}", c.time);
+                assert!(dist(&surface_point(&patches, &c.at.param), &c.at.point) <= 1e-9, "case {case}: the place is not the model's");
+                for (s, g) in samples.iter().filter(|(s, _)| *s < c.time - 1e-9) {
+                    assert!(*g >= -REF_ACCURACY, "case {case}: penetration at s = {s} before the contact s = {}", c.time);
+                }
+                if let Some(s) = first_penetration {
+                    assert!(c.time <= s + 1e-9, "case {case}: contact at {} after the penetrating sample {s}", c.time);
+                }
+            }
+            (None, Some((clearance, at))) => {
+                misses += 1;
+                assert!(first_penetration.is_none(), "case {case}: a miss, but the ball penetrates at {first_penetration:?}");
+                let sampled = samples.iter().map(|(_, g)| *g).fold(f64::INFINITY, f64::min);
+                assert!(*clearance <= sampled + REF_ACCURACY, "case {case}: clearance {clearance} above the sampled {sampled}");
+                assert!((gap(&at.center, r) - clearance).abs() <= REF_ACCURACY, "case {case}: the clearance is not the gap at its place");
+            }
+            _ => panic!("case {case}: neither a hit nor a clearance"),
+        }
+    }
+    assert!(hits >= 6 && misses >= 2, "hits {hits}, misses {misses}");
+}
