@@ -34,8 +34,9 @@
 //! the cell coordinate by coordinate: the cell is done once that bound
 //! is within the band.
 //!
-//! Rational paths or patches, and searches past [`MAX_CELLS`] cells, are
-//! left to the subdivision sweep ([`super::sweep::min_gap_sweep`]).
+//! Rational paths or patches, and searches past [`MAX_CELLS`] cells (and
+//! [`CELLS_PER_PATCH`] more for each patch formed), are left to the
+//! subdivision sweep ([`super::sweep::min_gap_sweep`]).
 
 use std::collections::BinaryHeap;
 
@@ -49,9 +50,12 @@ use crate::surface::Surface;
 
 use super::SweptPlace;
 
-/// Most cells one clearance search examines before it is left to the
-/// subdivision sweep.
-pub const MAX_CELLS: usize = 96;
+/// Cells one clearance search examines, beyond [`CELLS_PER_PATCH`] for each
+/// patch it forms, before it is left to the subdivision sweep.
+pub const MAX_CELLS: usize = 64;
+
+/// More cells allowed for each patch whose function is formed.
+pub const CELLS_PER_PATCH: usize = 32;
 
 /// Projected Newton steps of one end game.
 const NEWTON_STEPS: usize = 16;
@@ -133,17 +137,18 @@ pub(crate) fn min_gap_clip(path: &Curve, r: f64, surface: &Surface, tol: f64, st
     // The ends of the path against the whole surface would need the point
     // kernel; the middle of the first cell of each piece seeds the bound.
     let mut best: Option<Best> = None;
-    let mut examined = 0usize;
+    let (mut examined, mut formed) = (0usize, 0usize);
     while let Some(ByLower(cell)) = heap.pop() {
         let band = best.as_ref().map_or(0.0, |b| tol * b.d2.sqrt().max(tol));
         if best.as_ref().is_some_and(|b| cell.lower >= b.d2 - band) {
             break;
         }
         examined += 1;
-        if examined > MAX_CELLS {
+        if examined > MAX_CELLS + CELLS_PER_PATCH * formed {
             return Clearance::Undecided(best.map(|b| place(path, surface, r, &b)));
         }
         let Some(a) = &cell.a else {
+            formed += 1;
             heap.push(ByLower(form(&path.pieces[cell.piece], surface, cell.piece, cell.patch)));
             continue;
         };
