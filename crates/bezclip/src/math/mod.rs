@@ -43,6 +43,12 @@ pub fn midpoint(a: &Vec3, b: &Vec3) -> Vec3 {
     scale(&add_scaled(a, b, 1.0), 0.5)
 }
 
+/// The point at fraction t of the interval \[a, b\]: a + (b - a) t (a
+/// parameter of a sub-interval mapped back to its parent's).
+pub fn lerp([a, b]: [f64; 2], t: f64) -> f64 {
+    a + (b - a) * t
+}
+
 /// a / |a| (a must be non-zero).
 pub fn normalize(a: &Vec3) -> Vec3 {
     scale(a, 1.0 / norm(a))

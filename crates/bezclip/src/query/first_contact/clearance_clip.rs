@@ -44,7 +44,7 @@ use crate::bernstein::bivariate::Bernstein2;
 use crate::bernstein::trivariate::{self, Bernstein3};
 use crate::bernstein::Bernstein;
 use crate::curve::{Curve, CurvePiece};
-use crate::math;
+use crate::math::{self, lerp};
 use crate::query::{Params, Place, QueryStats};
 use crate::surface::Surface;
 
@@ -95,10 +95,6 @@ impl Ord for ByLower {
     fn cmp(&self, other: &Self) -> std::cmp::Ordering {
         other.0.lower.total_cmp(&self.0.lower)
     }
-}
-
-fn lerp([a, b]: [f64; 2], t: f64) -> f64 {
-    a + (b - a) * t
 }
 
 /// The best squared distance found and where (piece, patch, s, u, v).

@@ -71,7 +71,7 @@ use crate::bernstein::bivariate::Bernstein2;
 use crate::bernstein::trivariate::{self, Bernstein3};
 use crate::clip::hull::hull_sublevel;
 use crate::curve::{Curve, CurvePiece, RationalBezierCurve};
-use crate::math;
+use crate::math::{self, lerp};
 use crate::query::{Params, Place, QueryStats};
 use crate::surface::bvh::Aabb;
 use crate::surface::{RationalBezierSurface, Surface};
@@ -188,10 +188,6 @@ impl Piece<'_> {
         let (w2_lo, w2_hi) = ((wc_lo * ws_lo).powi(2), (wc_hi * ws_hi).powi(2));
         (self.clear_gap * if self.clear_gap < 0.0 { w2_lo } else { w2_hi }, self.hit_gap * w2_lo)
     }
-}
-
-fn lerp([a, b]: [f64; 2], t: f64) -> f64 {
-    a + (b - a) * t
 }
 
 /// Cells in a min-heap on their first s.
