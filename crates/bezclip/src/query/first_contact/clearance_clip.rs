@@ -1,53 +1,57 @@
 //! The clearance of a swept sphere that misses a surface: the smallest gap
 //! min_s dist(C(s), S) - r over the whole path, as one Bernstein problem
-//! in (s, u, v), for a polynomial path and polynomial patches.
+//! in (s, u, v).
 //!
 //! # The function
 //!
-//! With C(s) = X(s) / w_C and S(u, v) = Y(u, v) / w_S (constant weights),
-//! the squared distance is A(s, u, v) / w² with
+//! With the factors of [`GapFactors`] (D_c = X_c W_S - Y_c W_C and
+//! W = W_C W_S), the squared distance is the ratio of two trivariate
+//! Bernstein polynomials of degrees (2p, 2m, 2n),
 //!
 //! ```text
-//! A = Σ_c (X_c w_S - Y_c w_C)²,   w = w_C w_S,
+//! |C - S|² = A / B,   A = Σ_c D_c²,   B = W²   (B = w², a constant, for a
+//! polynomial path and patch).
 //! ```
 //!
-//! a trivariate Bernstein polynomial of degrees (2p, 2m, 2n)
-//! ([`trivariate::sum_of_squares`]). Its least coefficient bounds it below
-//! on a cell; a value at any point bounds the minimum above.
+//! B's coefficients are positive, so A / B on a cell is at least the least
+//! ratio A_i / B_i of their coefficients; a value at any point bounds the
+//! minimum above.
 //!
 //! # Branch and bound
 //!
 //! Cells wait in order of their lower bound (each patch first as its
-//! control box's squared distance to the piece's, formed into A only when
-//! that bound is reached). A popped cell is evaluated at its middle (the
-//! upper bound improves), then either decided by the end game or split
+//! control box's squared distance to the piece's, formed into A and B only
+//! when that bound is reached). A popped cell is evaluated at its middle
+//! (the upper bound improves), then either decided by the end game or split
 //! across the axis along which A varies most. The search ends when no cell
 //! can hold a squared distance below the best by more than the band
 //! tol·sqrt(best) (the distance is then within tol of the minimum).
 //!
 //! # The end game
 //!
-//! On a cell where A is convex (a Hessian bound λ > 0 from the second
-//! differences of its coefficients, Gershgorin over the mixed terms), the
-//! minimum over the cell is found by projected Newton in (s, u, v) and
-//! bounded below by the convex model A(x) + ∇A·d + λ|d|²/2 minimized over
-//! the cell coordinate by coordinate: the cell is done once that bound
-//! is within the band.
+//! With c the best squared distance less the band, a cell cannot improve
+//! on the best when P = A - c B > 0 on it. Where P is convex on the cell
+//! (a bound λ > 0 on its Hessian's eigenvalues from the coefficient ranges
+//! of its second derivatives: Weyl's inequality about the middle's
+//! Hessian, or Gershgorin), or monotone across a face, its minimum is found
+//! by projected Newton in (s, u, v) (the point also bounds the best from
+//! above) and bounded below by the convex model P(x) + ∇P·d + λ|d|²/2
+//! minimized over the cell coordinate by coordinate: the cell is done when
+//! that bound is positive.
 //!
-//! Rational paths or patches, and searches past [`MAX_CELLS`] cells (and
-//! [`CELLS_PER_PATCH`] more for each patch formed), are left to the
-//! subdivision sweep ([`super::sweep::min_gap_sweep`]).
+//! Searches past [`MAX_CELLS`] cells (and [`CELLS_PER_PATCH`] more for
+//! each patch formed) are left to the subdivision sweep
+//! ([`super::sweep::min_gap_sweep`]), with the best gap found.
 
 use std::collections::BinaryHeap;
 
-use crate::bernstein::bivariate::Bernstein2;
 use crate::bernstein::trivariate::{self, Bernstein3};
-use crate::bernstein::Bernstein;
 use crate::curve::{Curve, CurvePiece};
 use crate::math::{self, lerp};
 use crate::query::{Params, Place, QueryStats};
 use crate::surface::Surface;
 
+use super::contact_clip::GapFactors;
 use super::SweptPlace;
 
 /// Cells one clearance search examines, beyond [`CELLS_PER_PATCH`] for each
@@ -70,9 +74,12 @@ struct Cell {
     /// A on the cell, reparametrized to \[0, 1\]³ (None: not formed yet, the
     /// cell is the whole piece and patch).
     a: Option<Bernstein3>,
-    /// w² (A / w² is the squared distance) and the coefficients' rounding.
+    /// B on the cell (None: a polynomial path and patch, B = `w2`).
+    b: Option<Bernstein3>,
     w2: f64,
+    /// Bounds on the rounding of A's and B's coefficients.
     err: f64,
+    err_b: f64,
     /// Lower bound of the squared distance on the cell.
     lower: f64,
 }
@@ -114,10 +121,7 @@ pub(crate) enum Clearance {
 /// The smallest gap of the ball of radius `r` on `path` to `surface` and
 /// where it occurs, within `tol` of the true minimum.
 pub(crate) fn min_gap_clip(path: &Curve, r: f64, surface: &Surface, tol: f64, stats: &mut QueryStats) -> Clearance {
-    if surface.patches.is_empty()
-        || !path.pieces.iter().all(|p| p.bezier.is_polynomial())
-        || !surface.patches.iter().all(|p| p.bezier.is_polynomial())
-    {
+    if surface.patches.is_empty() {
         return Clearance::Undecided(None);
     }
     let mut heap = BinaryHeap::new();
@@ -126,7 +130,8 @@ pub(crate) fn min_gap_clip(path: &Curve, r: f64, surface: &Surface, tol: f64, st
         for (k, patch) in surface.patches.iter().enumerate() {
             let (plo, phi) = patch.bezier.control_box();
             let gap = (0..3).map(|c| (plo[c] - chi[c]).max(clo[c] - phi[c]).max(0.0).powi(2)).sum::<f64>();
-            let unformed = Cell { piece: i, patch: k, ranges: [[0.0, 1.0]; 3], a: None, w2: 1.0, err: 0.0, lower: gap };
+            let unformed =
+                Cell { piece: i, patch: k, ranges: [[0.0, 1.0]; 3], a: None, b: None, w2: 1.0, err: 0.0, err_b: 0.0, lower: gap };
             heap.push(ByLower(unformed));
         }
     }
@@ -162,15 +167,22 @@ pub(crate) fn min_gap_clip(path: &Curve, r: f64, surface: &Surface, tol: f64, st
         for (lo, hi) in [(0.0, 0.5), (0.5, 1.0)] {
             let mut half = a.clone();
             half.restrict_in_place(axis, lo, hi);
+            let half_b = cell.b.as_ref().map(|b| {
+                let mut b = b.clone();
+                b.restrict_in_place(axis, lo, hi);
+                b
+            });
             let mut ranges = cell.ranges;
             ranges[axis] = [lerp(ranges[axis], lo), lerp(ranges[axis], hi)];
-            let err = cell.err + 2.0 * (a.degree()[axis] as f64 + 1.0) * f64::EPSILON * a.max_abs();
-            let lower = ((half.bounds().0 - err) / cell.w2).max(0.0);
+            let level_growth = 2.0 * (a.degree()[axis] as f64 + 1.0) * f64::EPSILON;
+            let err = cell.err + level_growth * a.max_abs();
+            let err_b = cell.err_b + level_growth * cell.b.as_ref().map_or(0.0, |b| b.max_abs());
+            let lower = ratio_lower_bound(&half, half_b.as_ref(), cell.w2, err, err_b);
             let band = best.as_ref().map_or(0.0, |b| tol * b.d2.sqrt().max(tol));
             if best.as_ref().is_some_and(|b| lower >= b.d2 - band) {
                 continue;
             }
-            heap.push(ByLower(Cell { ranges, a: Some(half), err, lower, ..cell.clone() }));
+            heap.push(ByLower(Cell { ranges, a: Some(half), b: half_b, err, err_b, lower, ..cell.clone() }));
         }
     }
     match best {
@@ -193,37 +205,39 @@ fn place(path: &Curve, surface: &Surface, r: f64, best: &Best) -> (f64, SweptPla
     ((math::dist(&center, &point) - r).max(0.0), SweptPlace { time: piece.to_curve_param(s), center, at })
 }
 
-/// A of one piece and one patch on the whole cube.
+/// A and B of one piece and one patch on the whole cube.
 fn form(piece: &CurvePiece, surface: &Surface, i: usize, k: usize) -> Cell {
-    let (curve, patch) = (&piece.bezier, &surface.patches[k].bezier);
-    let (clo, chi) = curve.control_box();
-    // Coordinates about the path's box center keep the coefficients small.
-    let o = math::midpoint(&clo, &chi);
-    let (wc, ws) = (curve.weight().coeffs()[0], patch.weight().coeffs()[0]);
-    let (p, m, q) = (curve.degree(), patch.degree_u(), patch.degree_v());
-    // D_c = (X_c - o_c w_C) w_S ⊗ 1 - 1 ⊗ (Y_c - o_c w_S) w_C.
-    let (ones_s, ones_uv) = (Bernstein::constant(1.0, p), Bernstein2::constant(1.0, m, q));
-    let d: Vec<Bernstein3> = (0..3)
-        .map(|c| {
-            let x = curve.numerators()[c].elevate_to(p).shift(-o[c] * wc).scale(ws);
-            let y = patch.numerators()[c].elevate_to(m, q).add_scaled(&Bernstein2::constant(1.0, 0, 0), -o[c] * ws).scale(wc);
-            Bernstein3::outer(&x, &ones_uv).add_scaled(&Bernstein3::outer(&ones_s, &y), -1.0)
-        })
-        .collect();
+    let GapFactors { d, ww, polynomial, terms } = GapFactors::new(&piece.bezier, &surface.patches[k].bezier);
     let magnitude = d.iter().map(|x| x.max_abs().powi(2)).sum::<f64>();
     let a = trivariate::sum_of_squares(&d);
-    // Each coefficient of a square sums at most (p + 1)(m + 1)(n + 1) terms
-    // with binomial weights that add to one.
-    let err = (((p + 1) * (m + 1) * (q + 1)) as f64 + 8.0) * f64::EPSILON * magnitude;
-    let w2 = (wc * ws).powi(2);
-    let lower = ((a.bounds().0 - err) / w2).max(0.0);
-    Cell { piece: i, patch: k, ranges: [[0.0, 1.0]; 3], a: Some(a), w2, err, lower }
+    let err = (terms + 8.0) * f64::EPSILON * magnitude;
+    let err_b = (terms + 8.0) * f64::EPSILON * ww.max_abs().powi(2);
+    let (b, w2) = if polynomial { (None, ww.coeffs()[0].powi(2)) } else { (Some(trivariate::sum_of_squares(&[ww])), 1.0) };
+    let lower = ratio_lower_bound(&a, b.as_ref(), w2, err, err_b);
+    Cell { piece: i, patch: k, ranges: [[0.0, 1.0]; 3], a: Some(a), b, w2, err, err_b, lower }
+}
+
+/// The least ratio A_i / B_i of the coefficients (A's lowered and B's
+/// raised by their rounding bounds): a lower bound of A / B on the cell
+/// (B's coefficients are positive), never below zero.
+fn ratio_lower_bound(a: &Bernstein3, b: Option<&Bernstein3>, w2: f64, err: f64, err_b: f64) -> f64 {
+    let least = match b {
+        None => (a.bounds().0 - err) / w2,
+        Some(b) => a.coeffs().iter().zip(b.coeffs()).map(|(x, y)| (x - err).max(0.0) / (y + err_b)).fold(f64::INFINITY, f64::min),
+    };
+    least.max(0.0)
+}
+
+/// A / B at the cell-local point x.
+fn squared_distance(cell: &Cell, a: &Bernstein3, (t, x, y): (f64, f64, f64)) -> f64 {
+    let denominator = cell.b.as_ref().map_or(cell.w2, |b| b.eval(t, x, y));
+    (a.eval(t, x, y) / denominator).max(0.0)
 }
 
 /// Records the squared distance at the cell-local point x when it is the
 /// best so far.
 fn consider(best: &mut Option<Best>, cell: &Cell, a: &Bernstein3, (t, x, y): (f64, f64, f64)) {
-    let d2 = (a.eval(t, x, y) / cell.w2).max(0.0);
+    let d2 = squared_distance(cell, a, (t, x, y));
     if best.as_ref().is_none_or(|b| d2 < b.d2) {
         let [s, u, v] = cell.ranges;
         *best = Some(Best { d2, at: (cell.piece, cell.patch, lerp(s, t), lerp(u, x), lerp(v, y)) });
@@ -235,13 +249,20 @@ fn consider(best: &mut Option<Best>, cell: &Cell, a: &Bernstein3, (t, x, y): (f6
 /// ran but the bound is not tight enough, None when A is not provably
 /// convex on the cell.
 fn end_game(cell: &Cell, a: &Bernstein3, best: &mut Option<Best>, tol: f64) -> Option<bool> {
-    let [p, m, q] = a.degree();
-    let slack = cell.err + 8.0 * (p + m + q) as f64 * f64::EPSILON * a.max_abs();
-    // An axis along which A rises (falls) throughout holds the cell's
+    // P = A - c B with c the level to prove: the best less its band.
+    let level = best.as_ref().map(|b| b.d2 - tol * b.d2.sqrt().max(tol))?;
+    let pn = match &cell.b {
+        None => a.shift(-level * cell.w2),
+        Some(b) => a.add_scaled(b, -level),
+    };
+    let pn = &pn;
+    let [p, m, q] = pn.degree();
+    let slack = cell.err + level * cell.err_b + 8.0 * (p + m + q) as f64 * f64::EPSILON * pn.max_abs();
+    // An axis along which P rises (falls) throughout holds the cell's
     // minimum on its low (high) face.
     let degree = [p, m, q];
     let fixed: [Option<f64>; 3] = [0, 1, 2].map(|axis| {
-        let (lo, hi) = a.derivative(axis).bounds();
+        let (lo, hi) = pn.derivative(axis).bounds();
         let e1 = 2.0 * degree[axis] as f64 * slack;
         if lo > e1 {
             Some(0.0)
@@ -256,8 +277,8 @@ fn end_game(cell: &Cell, a: &Bernstein3, best: &mut Option<Best>, tol: f64) -> O
     // second derivatives: its eigenvalues are at least the middle's least
     // one minus |R| (Frobenius norm; Weyl's inequality).
     let free: Vec<usize> = (0..3).filter(|&k| fixed[k].is_none()).collect();
-    let ranges = a.second_derivative_ranges();
-    let (_, _, mid) = a.jet(0.5, 0.5, 0.5);
+    let ranges = pn.second_derivative_ranges();
+    let (_, _, mid) = pn.jet(0.5, 0.5, 0.5);
     let e2 = 4.0 * ((p * p + m * m + q * q) as f64) * slack;
     let entry = |i: usize, j: usize| [[0, 1, 2], [1, 3, 4], [2, 4, 5]][i][j];
     let mut radius2 = 0.0;
@@ -285,7 +306,7 @@ fn end_game(cell: &Cell, a: &Bernstein3, best: &mut Option<Best>, tol: f64) -> O
     }
     let mut x = [0, 1, 2].map(|k| fixed[k].unwrap_or(0.5));
     for _ in 0..NEWTON_STEPS {
-        let (_, g, h) = a.jet(x[0], x[1], x[2]);
+        let (_, g, h) = pn.jet(x[0], x[1], x[2]);
         let step = projected_newton_step(&x, &g, &h, &fixed);
         let moved: f64 = (0..3).map(|k| (step[k] - x[k]).abs()).sum();
         x = step;
@@ -294,7 +315,13 @@ fn end_game(cell: &Cell, a: &Bernstein3, best: &mut Option<Best>, tol: f64) -> O
         }
     }
     consider(best, cell, a, (x[0], x[1], x[2]));
-    let (value, g, _) = a.jet(x[0], x[1], x[2]);
+    let (mut value, g, _) = pn.jet(x[0], x[1], x[2]);
+    if cell.b.is_none() {
+        // With B constant, P's Hessian does not depend on the level: prove
+        // the level of the best just improved at x (P moves by a constant).
+        let improved = best.as_ref().map_or(level, |b| b.d2 - tol * b.d2.sqrt().max(tol));
+        value += (level - improved) * cell.w2;
+    }
     let along = |k: usize| {
         if fixed[k].is_some() {
             return 0.0;
@@ -302,9 +329,8 @@ fn end_game(cell: &Cell, a: &Bernstein3, best: &mut Option<Best>, tol: f64) -> O
         let d = (-g[k] / lambda).clamp(-x[k], 1.0 - x[k]);
         g[k] * d + 0.5 * lambda * d * d
     };
-    let lower = (value + along(0) + along(1) + along(2) - slack) / cell.w2;
-    let b = best.as_ref().expect("recorded");
-    Some(lower >= b.d2 - tol * b.d2.sqrt().max(tol))
+    // P > 0 on the cell: A / B > the level everywhere on it.
+    Some(value + along(0) + along(1) + along(2) - slack > 0.0)
 }
 
 /// The least eigenvalue of a symmetric matrix of order 1 to 3 (+inf for

@@ -239,43 +239,60 @@ fn patch_cell(context: &Piece, k: usize, r: f64) -> Option<Cell> {
     let tol = context.tol;
     let (ranges, curve, patch) = box_clip(&context.piece.bezier, &context.surface.patches[k].bezier, r + tol)?;
     let (curve, patch) = (&curve, &patch);
-    let (clo, chi) = curve.control_box();
-    // Coordinates about the path's box center keep the coefficients small.
-    let o = math::midpoint(&clo, &chi);
-    let (wc, ws) = (curve.weight(), patch.weight());
-    // D_c = X_c ⊗ W_S - W_C ⊗ Y_c, its factors first written at the
-    // degrees of the path and the patch.
-    let (p, m, q) = (curve.degree(), patch.degree_u(), patch.degree_v());
-    let (wc_up, ws_up) = (wc.elevate_to(p), ws.elevate_to(m, q));
-    let mut d: Vec<Bernstein3> = (0..3)
-        .map(|c| {
-            let x = curve.numerators()[c].elevate_to(p).add_scaled(&wc_up, -o[c]);
-            let y = patch.numerators()[c].elevate_to(m, q).add_scaled(&ws_up, -o[c]);
-            Bernstein3::outer(&x, &ws_up).add_scaled(&Bernstein3::outer(&wc_up, &y), -1.0)
-        })
-        .collect();
-    // The weight term: a constant for a polynomial path and patch, else a
-    // fourth pair (r W) · (-r W).
-    let ww = Bernstein3::outer(&wc_up, &ws_up);
+    let GapFactors { mut d, ww, polynomial, terms } = GapFactors::new(curve, patch);
     let magnitude = d.iter().map(|x| x.max_abs().powi(2)).sum::<f64>() + (r * ww.max_abs()).powi(2);
-    let n = if wc.degree() == 0 && ws.degree_u() == 0 && ws.degree_v() == 0 {
-        let w = wc.coeffs()[0] * ws.coeffs()[0];
+    let n = if polynomial {
+        let w = ww.coeffs()[0];
         trivariate::sum_of_squares(&d).shift(-(r * w).powi(2))
     } else {
+        // The weight term as a fourth pair (r W) · (-r W).
         let mut e = d.clone();
         d.push(ww.scale(r));
         e.push(ww.scale(-r));
         trivariate::dot(&d, &e)
     };
-    // A coefficient of a product sums at most (p + 1)(m + 1)(n + 1) terms
-    // of one factor's net with binomial weights that add to one: its
-    // rounding is below that many ulps of Σ_c max|D_c| max|E_c|.
-    let terms = ((p + 1) * (m + 1) * (q + 1)) as f64;
     let err = (terms + 8.0) * f64::EPSILON * magnitude;
     let [s_range, u_range, v_range] = ranges;
     let mut cell = Cell { patch: k, s: s_range, u: u_range, v: v_range, n, err, clear: 0.0, hit: 0.0 };
     (cell.clear, cell.hit) = context.levels(&cell);
     Some(cell)
+}
+
+/// The factors of the squared distance between a path piece and a patch
+/// as trivariate polynomials: D_c = X_c ⊗ W_S - W_C ⊗ Y_c (coordinates
+/// about the path's box center, which keeps the coefficients small) and
+/// W = W_C ⊗ W_S, all at the degrees (p, m, n) of the path and the patch,
+/// so that |C - S|² = Σ_c D_c² / W².
+pub(super) struct GapFactors {
+    pub d: Vec<Bernstein3>,
+    pub ww: Bernstein3,
+    /// Both polynomial: W is a constant (degree 0 in every axis).
+    pub polynomial: bool,
+    /// (p + 1)(m + 1)(n + 1): a coefficient of a product of two such
+    /// factors sums at most this many terms with binomial weights adding
+    /// to one, so its rounding is below that many ulps of the factors'
+    /// largest coefficients' product.
+    pub terms: f64,
+}
+
+impl GapFactors {
+    pub fn new(curve: &RationalBezierCurve, patch: &RationalBezierSurface) -> Self {
+        let (clo, chi) = curve.control_box();
+        let o = math::midpoint(&clo, &chi);
+        let (wc, ws) = (curve.weight(), patch.weight());
+        let (p, m, q) = (curve.degree(), patch.degree_u(), patch.degree_v());
+        let polynomial = curve.is_polynomial() && patch.is_polynomial();
+        let (wc_up, ws_up) = (wc.elevate_to(p), ws.elevate_to(m, q));
+        let d = (0..3)
+            .map(|c| {
+                let x = curve.numerators()[c].elevate_to(p).add_scaled(&wc_up, -o[c]);
+                let y = patch.numerators()[c].elevate_to(m, q).add_scaled(&ws_up, -o[c]);
+                Bernstein3::outer(&x, &ws_up).add_scaled(&Bernstein3::outer(&wc_up, &y), -1.0)
+            })
+            .collect();
+        let ww = if polynomial { Bernstein3::outer(wc, ws) } else { Bernstein3::outer(&wc_up, &ws_up) };
+        Self { d, ww, polynomial, terms: ((p + 1) * (m + 1) * (q + 1)) as f64 }
+    }
 }
 
 /// Rounds of [`box_clip`] at most (each removes at least a fifth).

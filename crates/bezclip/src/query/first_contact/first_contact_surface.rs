@@ -4,9 +4,8 @@
 //! First by trivariate Bézier clipping (`contact_clip.rs`: the
 //! squared gap N(s, u, v) of each path piece and patch as one Bernstein
 //! polynomial), and for a miss the clearance by branch and bound on the
-//! same squared distance (`clearance_clip.rs`, polynomial shapes).
-//! What those leave undecided (past their cell caps, or a rational shape's
-//! clearance) is answered by the subdivision below.
+//! same squared distance (`clearance_clip.rs`). What those leave
+//! undecided (past their cell caps) is answered by the subdivision below.
 //!
 //! Subdivision in (s, u, v) ([`super::sweep`]): the parts are sub-patches
 //! (the patch restricted to a (u, v) box, with its place in the surface's

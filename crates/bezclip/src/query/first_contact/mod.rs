@@ -22,7 +22,7 @@
 //!   trivariate numerator N(s, u, v) = W²(|C - S|² - r²) per path piece
 //!   and patch, clipped in (s, u, v) in order of first s and finished by a
 //!   certified Newton end game; a miss's clearance by branch and bound on
-//!   the same squared distance (`clearance_clip.rs`, polynomial shapes).
+//!   the same squared distance (`clearance_clip.rs`).
 //!   The subdivision below is their fallback.
 //! - **Curve, surface, mesh, metaballs** (the `*_curve`, `*_surface`,
 //!   `*_mesh`, `*_metaballs` files): subdivision of s, each path piece
