@@ -249,6 +249,21 @@ impl Bernstein3 {
         out
     }
 
+    /// The end (0 or 1) of `axis` where p is least at every point of the
+    /// other two, when every coefficient of ∂p/∂(axis) is above `margin`
+    /// (p rises along it: 0) or below -`margin` (p falls: 1); None when
+    /// the derivative's coefficients change sign.
+    pub fn least_end(&self, axis: usize, margin: f64) -> Option<f64> {
+        let (lo, hi) = self.derivative(axis).bounds();
+        if lo > margin {
+            Some(0.0)
+        } else if hi < -margin {
+            Some(1.0)
+        } else {
+            None
+        }
+    }
+
     /// The bivariate net in (u, v) at s = t (the s-lines summed against
     /// the basis at t).
     pub fn at_s(&self, t: f64) -> Bernstein2 {
@@ -521,6 +536,13 @@ mod tests {
             let numeric = (shifted(a, h, b, h) - shifted(a, h, b, -h) - shifted(a, -h, b, h) + shifted(a, -h, b, -h)) / (4.0 * h * h);
             assert!((hess[k] - numeric).abs() < 1e-4, "hessian {a}{b}: {} vs {numeric}", hess[k]);
         }
+        // p + 30s rises along s (|∂p/∂s| <= 3·2 for coefficients in
+        // [-1, 1]): least at s = 0, and its negation at s = 1; p itself is
+        // not monotone beyond a margin of 100.
+        let rising = p.add_scaled(&Bernstein3::outer(&Bernstein::new(&[0.0, 30.0]), &Bernstein2::constant(1.0, 0, 0)), 1.0);
+        assert_eq!(rising.least_end(0, 0.0), Some(0.0));
+        assert_eq!(rising.scale(-1.0).least_end(0, 0.0), Some(1.0));
+        assert_eq!(p.least_end(0, 100.0), None);
         let ranges = p.second_derivative_ranges();
         for g in 0..=4 {
             let t = g as f64 / 4.0;

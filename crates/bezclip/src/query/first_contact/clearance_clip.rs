@@ -52,7 +52,7 @@ use crate::query::{Params, Place, QueryStats};
 use crate::surface::Surface;
 
 use super::contact_clip::GapFactors;
-use super::SweptPlace;
+use super::{convex_drop, LeastFirst, SweptPlace};
 
 /// Cells one clearance search examines, beyond [`CELLS_PER_PATCH`] for each
 /// patch it forms, before it is left to the subdivision sweep.
@@ -84,26 +84,6 @@ struct Cell {
     lower: f64,
 }
 
-/// Cells in a min-heap on their lower bound.
-struct ByLower(Cell);
-
-impl PartialEq for ByLower {
-    fn eq(&self, other: &Self) -> bool {
-        self.0.lower == other.0.lower
-    }
-}
-impl Eq for ByLower {}
-impl PartialOrd for ByLower {
-    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(other))
-    }
-}
-impl Ord for ByLower {
-    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-        other.0.lower.total_cmp(&self.0.lower)
-    }
-}
-
 /// The best squared distance found and where (piece, patch, s, u, v).
 struct Best {
     d2: f64,
@@ -132,14 +112,14 @@ pub(crate) fn min_gap_clip(path: &Curve, r: f64, surface: &Surface, tol: f64, st
             let gap = (0..3).map(|c| (plo[c] - chi[c]).max(clo[c] - phi[c]).max(0.0).powi(2)).sum::<f64>();
             let unformed =
                 Cell { piece: i, patch: k, ranges: [[0.0, 1.0]; 3], a: None, b: None, w2: 1.0, err: 0.0, err_b: 0.0, lower: gap };
-            heap.push(ByLower(unformed));
+            heap.push(LeastFirst { key: unformed.lower, item: unformed });
         }
     }
     // The ends of the path against the whole surface would need the point
     // kernel; the middle of the first cell of each piece seeds the bound.
     let mut best: Option<Best> = None;
     let (mut examined, mut formed) = (0usize, 0usize);
-    while let Some(ByLower(cell)) = heap.pop() {
+    while let Some(LeastFirst { item: cell, .. }) = heap.pop() {
         let band = best.as_ref().map_or(0.0, |b| tol * b.d2.sqrt().max(tol));
         if best.as_ref().is_some_and(|b| cell.lower >= b.d2 - band) {
             break;
@@ -150,7 +130,8 @@ pub(crate) fn min_gap_clip(path: &Curve, r: f64, surface: &Surface, tol: f64, st
         }
         let Some(a) = &cell.a else {
             formed += 1;
-            heap.push(ByLower(form(&path.pieces[cell.piece], surface, cell.piece, cell.patch)));
+            let formed_cell = form(&path.pieces[cell.piece], surface, cell.piece, cell.patch);
+            heap.push(LeastFirst { key: formed_cell.lower, item: formed_cell });
             continue;
         };
         stats.clips += 1;
@@ -182,7 +163,7 @@ pub(crate) fn min_gap_clip(path: &Curve, r: f64, surface: &Surface, tol: f64, st
             if best.as_ref().is_some_and(|b| lower >= b.d2 - band) {
                 continue;
             }
-            heap.push(ByLower(Cell { ranges, a: Some(half), b: half_b, err, err_b, lower, ..cell.clone() }));
+            heap.push(LeastFirst { key: lower, item: Cell { ranges, a: Some(half), b: half_b, err, err_b, lower, ..cell.clone() } });
         }
     }
     match best {
@@ -261,17 +242,7 @@ fn end_game(cell: &Cell, a: &Bernstein3, best: &mut Option<Best>, tol: f64) -> O
     // An axis along which P rises (falls) throughout holds the cell's
     // minimum on its low (high) face.
     let degree = [p, m, q];
-    let fixed: [Option<f64>; 3] = [0, 1, 2].map(|axis| {
-        let (lo, hi) = pn.derivative(axis).bounds();
-        let e1 = 2.0 * degree[axis] as f64 * slack;
-        if lo > e1 {
-            Some(0.0)
-        } else if hi < -e1 {
-            Some(1.0)
-        } else {
-            None
-        }
-    });
+    let fixed: [Option<f64>; 3] = [0, 1, 2].map(|axis| pn.least_end(axis, 2.0 * degree[axis] as f64 * slack));
     // The Hessian over the free axes lies within R (entrywise) of the
     // Hessian at the cell's middle, R from the coefficient ranges of the
     // second derivatives: its eigenvalues are at least the middle's least
@@ -322,13 +293,7 @@ fn end_game(cell: &Cell, a: &Bernstein3, best: &mut Option<Best>, tol: f64) -> O
         let improved = best.as_ref().map_or(level, |b| b.d2 - tol * b.d2.sqrt().max(tol));
         value += (level - improved) * cell.w2;
     }
-    let along = |k: usize| {
-        if fixed[k].is_some() {
-            return 0.0;
-        }
-        let d = (-g[k] / lambda).clamp(-x[k], 1.0 - x[k]);
-        g[k] * d + 0.5 * lambda * d * d
-    };
+    let along = |k: usize| if fixed[k].is_some() { 0.0 } else { convex_drop(x[k], g[k], lambda) };
     // P > 0 on the cell: A / B > the level everywhere on it.
     Some(value + along(0) + along(1) + along(2) - slack > 0.0)
 }

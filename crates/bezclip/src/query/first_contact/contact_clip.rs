@@ -76,7 +76,7 @@ use crate::query::{Params, Place, QueryStats};
 use crate::surface::bvh::Aabb;
 use crate::surface::{RationalBezierSurface, Surface};
 
-use super::SweptPlace;
+use super::{convex_drop, LeastFirst, SweptPlace};
 
 /// Most cells one path piece examines before it is left undecided.
 pub const MAX_BOXES: usize = 4096;
@@ -187,26 +187,6 @@ impl Piece<'_> {
         };
         let (w2_lo, w2_hi) = ((wc_lo * ws_lo).powi(2), (wc_hi * ws_hi).powi(2));
         (self.clear_gap * if self.clear_gap < 0.0 { w2_lo } else { w2_hi }, self.hit_gap * w2_lo)
-    }
-}
-
-/// Cells in a min-heap on their first s.
-struct ByStart(Cell);
-
-impl PartialEq for ByStart {
-    fn eq(&self, other: &Self) -> bool {
-        self.0.s[0] == other.0.s[0]
-    }
-}
-impl Eq for ByStart {}
-impl PartialOrd for ByStart {
-    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(other))
-    }
-}
-impl Ord for ByStart {
-    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-        other.0.s[0].total_cmp(&self.0.s[0])
     }
 }
 
@@ -390,17 +370,17 @@ fn piece_contact(piece: &CurvePiece, r: f64, surface: &Surface, tol: f64, stats:
     // surface's box hierarchy), each clipped against the path.
     let (lo, hi) = piece.bezier.control_box();
     let path_box = Aabb { lo, hi };
-    let mut heap: BinaryHeap<ByStart> = BinaryHeap::new();
+    let mut heap: BinaryHeap<LeastFirst<Cell>> = BinaryHeap::new();
     surface.bvh().search(
         |b| b.gap(&path_box) <= r + tol,
         |k| {
-            heap.extend(patch_cell(&context, k, r).map(ByStart));
+            heap.extend(patch_cell(&context, k, r).map(|cell| LeastFirst { key: cell.s[0], item: cell }));
             false
         },
     );
     let mut best: Option<(f64, SweptPlace)> = None;
     let mut examined = 0usize;
-    while let Some(ByStart(mut cell)) = heap.pop() {
+    while let Some(LeastFirst { item: mut cell, .. }) = heap.pop() {
         let best_s = best.as_ref().map_or(f64::INFINITY, |b| b.0);
         if cell.s[0] >= best_s {
             break;
@@ -436,13 +416,13 @@ fn piece_contact(piece: &CurvePiece, r: f64, surface: &Surface, tol: f64, stats:
                 let magnitude = cell.n.max_abs();
                 cell.restrict(0, 0.0, t, magnitude);
                 for half in split(cell) {
-                    heap.push(ByStart(half));
+                    heap.push(LeastFirst { key: half.s[0], item: half });
                 }
             }
             Examined::Split => {
                 stats.subdivisions += 1;
                 for half in split(cell) {
-                    heap.push(ByStart(half));
+                    heap.push(LeastFirst { key: half.s[0], item: half });
                 }
             }
         }
@@ -619,18 +599,7 @@ impl UvModel {
             return Some(Self { fixed: [None, None], lambda });
         }
         // An edge or corner contact: N monotone across it.
-        let side = |axis: usize, degree: usize| {
-            let (lo, hi) = n.derivative(axis).bounds();
-            let e1 = 2.0 * degree as f64 * slack;
-            if lo > e1 {
-                Some(0.0)
-            } else if hi < -e1 {
-                Some(1.0)
-            } else {
-                None
-            }
-        };
-        let fixed = [side(1, m), side(2, q)];
+        let fixed = [n.least_end(1, 2.0 * m as f64 * slack), n.least_end(2, 2.0 * q as f64 * slack)];
         let lambda = match fixed {
             [None, None] => return None,
             [None, Some(_)] => a,
@@ -682,13 +651,6 @@ fn minimize(net: &Bernstein2, start: (f64, f64), model: &UvModel, enough: f64) -
 /// coordinates, minimized coordinate by coordinate.
 fn convex_lower_bound(net: &Bernstein2, (x, y): (f64, f64), model: &UvModel) -> f64 {
     let (value, gx, gy) = net.eval_with_gradient(x, y);
-    let lambda = model.lambda;
-    let along = |fixed: Option<f64>, at: f64, g: f64| {
-        if fixed.is_some() {
-            return 0.0;
-        }
-        let d = (-g / lambda).clamp(-at, 1.0 - at);
-        g * d + 0.5 * lambda * d * d
-    };
+    let along = |fixed: Option<f64>, at: f64, g: f64| if fixed.is_some() { 0.0 } else { convex_drop(at, g, model.lambda) };
     value + along(model.fixed[0], x, gx) + along(model.fixed[1], y, gy)
 }

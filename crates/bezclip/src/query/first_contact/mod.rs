@@ -68,6 +68,39 @@ pub use first_contact_surface::first_contact_surface;
 use crate::math::Vec3;
 use crate::query::Place;
 
+/// An entry of a min-heap (`BinaryHeap` pops the greatest): the least key
+/// first. The trivariate searches keep their cells in these, keyed by the
+/// first time (contact) or the lower bound (clearance).
+pub(crate) struct LeastFirst<T> {
+    pub key: f64,
+    pub item: T,
+}
+
+impl<T> PartialEq for LeastFirst<T> {
+    fn eq(&self, other: &Self) -> bool {
+        self.key.total_cmp(&other.key).is_eq()
+    }
+}
+impl<T> Eq for LeastFirst<T> {}
+impl<T> PartialOrd for LeastFirst<T> {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl<T> Ord for LeastFirst<T> {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        other.key.total_cmp(&self.key)
+    }
+}
+
+/// What a convex model g·d + λd²/2 can drop below its value at a point
+/// `at` of \[0, 1\] along one coordinate (g the slope there, λ > 0 a lower
+/// bound of the curvature): its least value over d ∈ \[-at, 1 - at\].
+pub(crate) fn convex_drop(at: f64, g: f64, lambda: f64) -> f64 {
+    let d = (-g / lambda).clamp(-at, 1.0 - at);
+    g * d + 0.5 * lambda * d * d
+}
+
 /// The ball at one time of its path, and the place of `b` it is nearest.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SweptPlace {
