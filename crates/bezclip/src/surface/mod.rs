@@ -15,6 +15,7 @@
 pub mod bvh;
 pub mod distance_nets;
 pub mod nurbs;
+pub mod point_cells;
 
 use crate::bernstein::bivariate::{Bernstein2, TensorBasis};
 use crate::curve::RationalBezierCurve;
@@ -250,6 +251,8 @@ pub struct Surface {
     distance_nets: std::sync::OnceLock<Vec<std::sync::OnceLock<distance_nets::DistanceNets>>>,
     /// Each patch's four edge curves, likewise.
     edge_curves: std::sync::OnceLock<Vec<std::sync::OnceLock<[crate::curve::Curve; 4]>>>,
+    /// Each patch's cell boxes for the point search, likewise.
+    point_cells: std::sync::OnceLock<Vec<std::sync::OnceLock<point_cells::PatchCells>>>,
 }
 
 impl PartialEq for Surface {
@@ -266,6 +269,7 @@ impl Surface {
             bvh: std::sync::OnceLock::new(),
             distance_nets: std::sync::OnceLock::new(),
             edge_curves: std::sync::OnceLock::new(),
+            point_cells: std::sync::OnceLock::new(),
         }
     }
 
@@ -320,13 +324,25 @@ impl Surface {
         })
     }
 
-    /// Forms every patch's distance nets and edge curves now (for a model
+    /// Patch k's cell boxes, leaf centers and net speeds for the point
+    /// search ([`point_cells::PatchCells`]), formed on the patch's first
+    /// use.
+    ///
+    /// # Panics
+    /// If k is not a patch index.
+    pub fn point_cells(&self, k: usize) -> &point_cells::PatchCells {
+        let cells = self.point_cells.get_or_init(|| (0..self.patches.len()).map(|_| std::sync::OnceLock::new()).collect());
+        cells[k].get_or_init(|| point_cells::PatchCells::new(&self.patches[k].bezier))
+    }
+
+    /// Forms every patch's distance nets, edge curves and point cells now (for a model
     /// that will answer many queries: a batch then does not pay them inside
     /// its first answers).
     pub fn prepare_distance_nets(&self) {
         for k in 0..self.patches.len() {
             self.distance_nets(k);
             self.edge_curves(k);
+            self.point_cells(k);
         }
     }
 

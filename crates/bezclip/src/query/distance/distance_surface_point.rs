@@ -20,11 +20,14 @@
 //! With D = |Y|² / W² (Y = X - Q·W) and F_ρ = |Y|² - ρ²·W² (equation 11 of
 //! the paper: the sphere of radius ρ about Q):
 //!
-//! 1. **Seeds.** D on a 5 × 5 grid (one basis table, [`TensorGrid`])
-//!    and a few box-constrained Gauss-Newton steps from the best grid point
-//!    give the best so far before any net is formed (`seed_distance`).
+//! 1. **Seeds.** D at the centers of the patch's 8 × 8 leaf cells
+//!    ([`PatchCells`], formed once per patch) and a few box-constrained
+//!    Gauss-Newton steps from the nearest give the best so far before any
+//!    net is formed (`seed_distance`).
 //! 2. **Screening** (`screen`): a quadtree of depth `SCREEN_DEPTH` over
-//!    the patch, the nets of |Y|² and W² halved along with the cells. A cell
+//!    the patch, the nets of |Y|² and W² halved along with the cells. To
+//!    depth 3 a cell whose control box ([`PatchCells`]) is farther than
+//!    r = best + tol is dropped before its nets are formed. A cell
 //!    is dropped when every coefficient of F_r, r = best + tol, exceeds the
 //!    roundoff (|S - Q| > r on the closed cell). It is kept for the edges
 //!    only when one partial derivative of F_ρ keeps one sign on it for
@@ -72,7 +75,7 @@
 //!
 //! Exact to the tolerance: parameters to tol / |S_u|max, tol / |S_v|max.
 
-use crate::bernstein::bivariate::{ratio_bounds, Bernstein2, TensorGrid, TensorJet};
+use crate::bernstein::bivariate::{ratio_bounds, Bernstein2, TensorJet};
 use crate::clip::bivariate::{ParamBox, Vanishing, Verdict};
 use crate::math::{self, Vec3};
 use crate::query::distance::distance_curve_point::{closest_on_curve, result_from_gap};
@@ -80,6 +83,7 @@ use crate::query::extrema::extrema_surface_point::{edge_map, place_on_patch, Pat
 use crate::query::surface_roots::MAX_PARAM_TOL;
 use crate::query::{DistanceResult, Place, QueryError, QueryOptions, QueryStats};
 use crate::surface::distance_nets::DistanceNets;
+use crate::surface::point_cells::{PatchCells, CELL_DEPTH};
 use crate::surface::{RationalBezierSurface, Surface, SurfacePatch};
 
 /// The closest places on a surface to a point.
@@ -456,11 +460,12 @@ pub fn closest_points_surface_point(
             }
             let patch = &surface.patches[k];
             let bez = &patch.bezier;
-            let (seed, seed_at) = seed_distance(bez, q);
+            let cells = surface.point_cells(k);
+            let (seed, seed_at) = seed_distance(bez, cells, q);
             best = best.min(seed);
             let nets = surface.distance_nets(k);
             let mut bounds = Bounds::from_nets(bez, nets, q);
-            let screened = screen(&bounds, patch, q, seed_at, tol, &mut best, &mut found);
+            let screened = screen(&bounds, patch, cells, q, seed_at, tol, &mut best, &mut found);
             let survivors = &screened.survivors;
             if screened.kept.is_empty() {
                 return Ok(best + tol);
@@ -547,49 +552,18 @@ const CELL_NEWTON_STEPS: usize = 16;
 /// margins it is compared with.
 const LOWER_BOUND_STEP: f64 = 1.0 / (1u64 << 30) as f64;
 
-/// Side of the seeding grid ([`seed_distance`]): 5 × 5 points, corners and
-/// center included.
-const SEED_GRID: usize = 5;
-
-/// Gauss-Newton steps from the best grid point in [`seed_distance`].
+/// Gauss-Newton steps from the nearest leaf center in [`seed_distance`].
 const SEED_STEPS: usize = 4;
 
 /// An upper bound of the distance from `q` to the patch: the least distance
-/// at the points of a grid, lowered by a few box-constrained Gauss-Newton
-/// steps from the best of them, and the (u, v) where it was met (where
-/// the screening's Newton starts in the cell that holds it). Any point's
+/// to the centers of the patch's 8 × 8 leaf cells ([`PatchCells`], formed
+/// once per patch), lowered by a few box-constrained Gauss-Newton steps
+/// from the nearest of them, and the (u, v) where it was met (where the
+/// screening's Newton starts in the cell that holds it). Any point's
 /// distance is a valid bound; a tight one lets the sign tests drop more of
 /// the patch from the start.
-fn seed_distance(bez: &RationalBezierSurface, q: &Vec3) -> (f64, (f64, f64)) {
-    let ts: [f64; SEED_GRID] = std::array::from_fn(|i| i as f64 / (SEED_GRID - 1) as f64);
-    let mut vals = [[0.0; SEED_GRID * SEED_GRID]; 4];
-    let x = bez.numerators();
-    let (m, n) = (x[0].degree_u(), x[0].degree_v());
-    // One basis table for the nets of the patch's degrees.
-    let grid = TensorGrid::new(m, n, &ts, &ts);
-    for (c, x) in x.iter().enumerate() {
-        if (x.degree_u(), x.degree_v()) == (m, n) {
-            grid.eval(x.coeffs(), &mut vals[c]);
-        } else {
-            x.eval_grid(&ts, &ts, &mut vals[c]);
-        }
-    }
-    let w = bez.weight();
-    if w.degree_u() == 0 && w.degree_v() == 0 {
-        vals[3] = [w.coeffs()[0]; SEED_GRID * SEED_GRID];
-    } else if (w.degree_u(), w.degree_v()) == (m, n) {
-        grid.eval(w.coeffs(), &mut vals[3]);
-    } else {
-        w.eval_grid(&ts, &ts, &mut vals[3]);
-    }
-    let (mut best, mut at) = (f64::INFINITY, (0.0, 0.0));
-    for k in 0..SEED_GRID * SEED_GRID {
-        let p = [vals[0][k] / vals[3][k], vals[1][k] / vals[3][k], vals[2][k] / vals[3][k]];
-        let d = math::dist(&p, q);
-        if d < best {
-            (best, at) = (d, (ts[k / SEED_GRID], ts[k % SEED_GRID]));
-        }
-    }
+fn seed_distance(bez: &RationalBezierSurface, cells: &PatchCells, q: &Vec3) -> (f64, (f64, f64)) {
+    let (mut best, at) = cells.nearest_center(q);
     let (mut u, mut v) = at;
     let mut jet = bez.eval_with_partials(u, v);
     for _ in 0..SEED_STEPS {
@@ -623,15 +597,15 @@ fn seed_distance(bez: &RationalBezierSurface, q: &Vec3) -> (f64, (f64, f64)) {
 fn screen(
     bounds: &Bounds,
     patch: &SurfacePatch,
+    cells: &PatchCells,
     q: &Vec3,
     seed_at: (f64, f64),
     tol: f64,
     best: &mut f64,
     found: &mut Vec<(f64, Place)>,
 ) -> Screened {
-    let bez = &patch.bezier;
     let constant_w = bounds.w2.degree_u() == 0 && bounds.w2.degree_v() == 0;
-    let (speed_u, speed_v) = crate::surface::net_speeds(bez);
+    let (speed_u, speed_v) = cells.speeds();
     let ptol = |s: f64| if s > 0.0 { (tol / s).min(MAX_PARAM_TOL) } else { MAX_PARAM_TOL };
     let ptol = [ptol(speed_u), ptol(speed_v)];
     let mut out = Screened { survivors: Vec::new(), kept: Vec::new() };
@@ -652,35 +626,74 @@ fn screen(
             spare.extend(w2_cell);
             continue;
         }
+        // The quarters (u low then high, each v low then high) whose boxes
+        // are not beyond r (a proof, see `PatchCells`); their nets are
+        // formed only for the halves in u that hold one.
         let (um, vm) = cell.center();
-        let [d_00, d_01, d_10, d_11] = quarters(&d2, &mut spare);
-        let [w_00, w_01, w_10, w_11] = match &w2_cell {
-            Some(w) => quarters(w, &mut spare).map(Some),
+        let (lo_u, hi_u, lo_v, hi_v) = ([cell.u[0], um], [um, cell.u[1]], [cell.v[0], vm], [vm, cell.v[1]]);
+        let quarter_cells =
+            [ParamBox { u: lo_u, v: lo_v }, ParamBox { u: lo_u, v: hi_v }, ParamBox { u: hi_u, v: lo_v }, ParamBox { u: hi_u, v: hi_v }];
+        let live = quarter_cells.map(|c| !cells.cell_beyond(depth + 1, c.u[0], c.v[0], q, r));
+        let halves = [live[0] || live[1], live[2] || live[3]];
+        if halves == [false, false] {
+            spare.push(d2);
+            spare.extend(w2_cell);
+            continue;
+        }
+        let d_quarters = quarters(&d2, halves, &mut spare);
+        let w_quarters = match &w2_cell {
+            Some(w) => quarters(w, halves, &mut spare).map(Some),
             None => [None, None, None, None],
         };
-        let w_center = w_11.as_ref().unwrap_or(&bounds.w2).coeffs()[0];
-        *best = best.min(bounds.distance_above(d_11.coeffs()[0], w_center));
+        if halves[1] {
+            let w_center = w_quarters[3].as_ref().unwrap_or(&bounds.w2).coeffs()[0];
+            *best = best.min(bounds.distance_above(d_quarters[3].coeffs()[0], w_center));
+        }
         spare.push(d2);
         spare.extend(w2_cell);
-        let (lo_u, hi_u, lo_v, hi_v) = ([cell.u[0], um], [um, cell.u[1]], [cell.v[0], vm], [vm, cell.v[1]]);
-        stack.push((ParamBox { u: lo_u, v: lo_v }, depth + 1, d_00, w_00));
-        stack.push((ParamBox { u: lo_u, v: hi_v }, depth + 1, d_01, w_01));
-        stack.push((ParamBox { u: hi_u, v: lo_v }, depth + 1, d_10, w_10));
-        stack.push((ParamBox { u: hi_u, v: hi_v }, depth + 1, d_11, w_11));
+        // Nearest box last, so that it is judged first (its minimum lowers
+        // r for the others).
+        let mut order = [0usize, 1, 2, 3];
+        if depth < CELL_DEPTH {
+            let gap = |k: usize| {
+                cells
+                    .cell_box(depth + 1, quarter_cells[k].u[0], quarter_cells[k].v[0])
+                    .map_or(0.0, |(lo, hi)| math::box_distance(lo, hi, q))
+            };
+            let gaps = [gap(0), gap(1), gap(2), gap(3)];
+            order.sort_by(|&a, &b| gaps[b].total_cmp(&gaps[a]));
+        }
+        let mut d_quarters = d_quarters.map(Some);
+        let mut w_quarters = w_quarters.map(Some);
+        for k in order {
+            let (d, w) = (d_quarters[k].take().expect("each quarter once"), w_quarters[k].take().expect("each quarter once"));
+            if live[k] {
+                stack.push((quarter_cells[k], depth + 1, d, w));
+            } else {
+                spare.push(d);
+                spare.extend(w);
+            }
+        }
     }
     out
 }
 
 /// The four quarters of a net (u low then high, each v low then high),
-/// split at the middle in u then v, in storage taken from `spare`.
-fn quarters(net: &Bernstein2, spare: &mut Vec<Bernstein2>) -> [Bernstein2; 4] {
+/// split at the middle in u then v, in storage taken from `spare`; only
+/// the halves in u marked in `halves` are split in v (the others' quarters
+/// are left as they come from `spare`).
+fn quarters(net: &Bernstein2, halves: [bool; 2], spare: &mut Vec<Bernstein2>) -> [Bernstein2; 4] {
     let mut take = || spare.pop().unwrap_or_else(|| net.clone());
     let (mut lo, mut hi) = (take(), take());
     net.split_u_into(0.5, &mut lo, &mut hi);
     let mut q: [Bernstein2; 4] = std::array::from_fn(|_| take());
     let [q00, q01, q10, q11] = &mut q;
-    lo.split_v_into(0.5, q00, q01);
-    hi.split_v_into(0.5, q10, q11);
+    if halves[0] {
+        lo.split_v_into(0.5, q00, q01);
+    }
+    if halves[1] {
+        hi.split_v_into(0.5, q10, q11);
+    }
     spare.push(lo);
     spare.push(hi);
     q
