@@ -612,7 +612,7 @@ fn screen(
     // The nets of each cell (W²'s only when it is not a constant), their
     // storage recycled through `spare`.
     let mut spare: Vec<Bernstein2> = Vec::new();
-    let mut stack = vec![(ParamBox::UNIT, 0usize, bounds.d2.clone(), (!constant_w).then(|| bounds.w2.clone()))];
+    let mut stack: Vec<ScreenCell> = vec![(ParamBox::UNIT, 0usize, bounds.d2.clone(), (!constant_w).then(|| bounds.w2.clone()))];
     while let Some((cell, depth, d2, w2_cell)) = stack.pop() {
         let w2 = w2_cell.as_ref().unwrap_or(&bounds.w2);
         let r = *best + tol;
@@ -622,6 +622,11 @@ fn screen(
                 out.survivors.push(cell);
                 out.kept.push(cell);
             }
+            spare.push(d2);
+            spare.extend(w2_cell);
+            continue;
+        }
+        if depth == 0 && jump_to_depth_2(cells, q, r, &d2, w2_cell.as_ref(), &mut spare, &mut stack) {
             spare.push(d2);
             spare.extend(w2_cell);
             continue;
@@ -677,6 +682,56 @@ fn screen(
     }
     out
 }
+
+/// A cell of the screening: its box, depth, and nets of |Y|² and (when it
+/// is not a constant) W² on it.
+type ScreenCell = (ParamBox, usize, Bernstein2, Option<Bernstein2>);
+
+/// When the whole patch is not settled and at most [`JUMP_CELLS`] of its 16
+/// cells of depth 2 have boxes not beyond `r` (a near point), pushes those,
+/// the nearest last, with their nets restricted from the patch's (`d2`,
+/// `w2`, `None` for a constant W²) in storage from `spare`, and returns
+/// true: a restriction costs about what a split does, so for a few cells
+/// this is cheaper than forming the four of depth 1 on the way. False
+/// (nothing pushed) when more are live.
+fn jump_to_depth_2(
+    cells: &PatchCells,
+    q: &Vec3,
+    r: f64,
+    d2: &Bernstein2,
+    w2: Option<&Bernstein2>,
+    spare: &mut Vec<Bernstein2>,
+    stack: &mut Vec<ScreenCell>,
+) -> bool {
+    let mut live: smallvec::SmallVec<[(f64, ParamBox); 16]> = smallvec::SmallVec::new();
+    for i in 0..4 {
+        for j in 0..4 {
+            let (u0, v0) = (i as f64 * 0.25, j as f64 * 0.25);
+            if let Some((lo, hi)) = cells.cell_box(2, u0, v0).filter(|_| !cells.cell_beyond(2, u0, v0, q, r)) {
+                live.push((math::box_distance(lo, hi, q), ParamBox { u: [u0, u0 + 0.25], v: [v0, v0 + 0.25] }));
+            }
+        }
+    }
+    if live.len() > JUMP_CELLS {
+        return false;
+    }
+    live.sort_by(|a, b| b.0.total_cmp(&a.0));
+    for (_, c) in live {
+        let mut restricted = |net: &Bernstein2| {
+            let mut out = spare.pop().unwrap_or_else(|| net.clone());
+            out.assign_restricted(net, c.u[0], c.u[1], c.v[0], c.v[1]);
+            out
+        };
+        let d = restricted(d2);
+        let w = w2.map(&mut restricted);
+        stack.push((c, 2, d, w));
+    }
+    true
+}
+
+/// Most live cells of depth 2 for which [`jump_to_depth_2`] restricts them
+/// directly.
+const JUMP_CELLS: usize = 4;
 
 /// The four quarters of a net (u low then high, each v low then high),
 /// split at the middle in u then v, in storage taken from `spare`; only
