@@ -5,7 +5,7 @@
 //!
 //! A leaf's box is the control box of the sub-patch restricted to it (with
 //! weights > 0 the sub-patch lies in the convex hull of its control points,
-//! so in the box); a parent's is the union of its children's, which holds
+//! so in the box), grown by a bound of the restriction's roundoff; a parent's is the union of its children's, which holds
 //! the parent's part of the patch and is no larger than its own control box
 //! (the children's control points lie in the parent's hull). A cell whose
 //! box is farther from Q than r holds no point within r of Q: the point
@@ -31,10 +31,6 @@ pub struct PatchCells {
     centers: Vec<Vec3>,
     /// [`net_speeds`] of the patch.
     speeds: (f64, f64),
-    /// A bound of the boxes' roundoff: a few dozen ulps of the largest
-    /// coordinate of the patch's box (the restrictions' de Casteljau steps
-    /// and the divisions by the weights).
-    box_error: f64,
 }
 
 impl PatchCells {
@@ -47,7 +43,7 @@ impl PatchCells {
             let (u0, u1) = (i as f64 * h, (i + 1) as f64 * h);
             for j in 0..LEAVES {
                 let (v0, v1) = (j as f64 * h, (j + 1) as f64 * h);
-                leaves.push(patch.restrict(u0, u1, v0, v1).control_box());
+                leaves.push(grown_control_box(patch, &patch.restrict(u0, u1, v0, v1)));
                 centers.push(patch.eval(0.5 * (u0 + u1), 0.5 * (v0 + v1)));
             }
         }
@@ -68,10 +64,7 @@ impl PatchCells {
             levels.push(parent);
         }
         levels.reverse();
-        let (lo, hi) = levels[0][0];
-        let scale = (0..3).map(|k| lo[k].abs().max(hi[k].abs())).fold(0.0, f64::max);
-        let box_error = 64.0 * f64::EPSILON * scale;
-        Self { boxes: levels.concat(), centers, speeds: net_speeds(patch), box_error }
+        Self { boxes: levels.concat(), centers, speeds: net_speeds(patch) }
     }
 
     /// The box of the cell at `depth` (0 the whole patch) holding (u, v)'s
@@ -89,12 +82,12 @@ impl PatchCells {
 
     /// True when the cell at `depth` with lower corner (u0, v0) (see
     /// [`PatchCells::cell_box`]) is proven farther than `r` from `q`: its
-    /// box's distance exceeds r by more than the boxes' roundoff and q's
-    /// ulps. False below [`CELL_DEPTH`] (no box there).
+    /// (grown) box's distance exceeds r by more than a few ulps of q and
+    /// the box. False below [`CELL_DEPTH`] (no box there).
     pub fn cell_beyond(&self, depth: usize, u0: f64, v0: f64, q: &Vec3, r: f64) -> bool {
         self.cell_box(depth, u0, v0).is_some_and(|(lo, hi)| {
-            let e = self.box_error + 4.0 * f64::EPSILON * q.iter().fold(0.0, |m: f64, c| m.max(c.abs()));
-            math::box_distance(lo, hi, q) > r + e
+            let scale = (0..3).map(|k| q[k].abs().max(lo[k].abs()).max(hi[k].abs())).fold(0.0, f64::max);
+            math::box_distance(lo, hi, q) > r + 8.0 * f64::EPSILON * scale
         })
     }
 
@@ -117,6 +110,24 @@ impl PatchCells {
     pub fn speeds(&self) -> (f64, f64) {
         self.speeds
     }
+}
+
+/// The control box of `sub` (a restriction of `patch`) grown by a bound of
+/// the restriction's roundoff: each de Casteljau level of the two
+/// restrictions per direction (L = 2(m + n) + 2 levels in all) errs by at
+/// most 2ε times the largest coefficient, so a homogeneous coefficient by
+/// e_X = 2Lε·max|X| and a weight by e_W = 2Lε·max W; a control point
+/// X_ij / W_ij then by (e_X + |P|·e_W) / (W_ij - e_W) plus an ulp of the
+/// division, bounded with the least restricted weight.
+fn grown_control_box(patch: &RationalBezierSurface, sub: &RationalBezierSurface) -> (Vec3, Vec3) {
+    let (lo, hi) = sub.control_box();
+    let levels = (2 * (patch.degree_u() + patch.degree_v()) + 2) as f64;
+    let e_x = 2.0 * levels * f64::EPSILON * patch.numerators().iter().map(|x| x.max_abs()).fold(0.0, f64::max);
+    let e_w = 2.0 * levels * f64::EPSILON * patch.weight().max_abs();
+    let w_min = sub.weight().coeffs().iter().copied().fold(f64::INFINITY, f64::min) - e_w;
+    let p_max = (0..3).map(|k| lo[k].abs().max(hi[k].abs())).fold(0.0, f64::max);
+    let e = if w_min > 0.0 { (e_x + p_max * e_w) / w_min + 2.0 * f64::EPSILON * p_max } else { f64::INFINITY };
+    (std::array::from_fn(|k| lo[k] - e), std::array::from_fn(|k| hi[k] + e))
 }
 
 #[cfg(test)]

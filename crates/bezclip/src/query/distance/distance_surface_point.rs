@@ -117,9 +117,11 @@ struct Bounds {
     /// point (cheaper than evaluating the product nets).
     offsets: [Bernstein2; 3],
     weight: Bernstein2,
-    /// d2 and w2 restricted to the cell being judged (reused storage).
-    d2_cell: Bernstein2,
-    w2_cell: Bernstein2,
+    /// d2 and w2 restricted to the cell being judged (storage formed on
+    /// the solver's first cell, then reused; most patches never reach the
+    /// solver).
+    d2_cell: Option<Bernstein2>,
+    w2_cell: Option<Bernstein2>,
 }
 
 impl Bounds {
@@ -133,17 +135,17 @@ impl Bounds {
         let (d2, roundoff) = nets.squared_offset(q);
         let w2 = nets.weight_squared();
         let (d2_max, w2_max) = (d2.max_abs(), w2.max_abs());
-        Self { d2_cell: d2.clone(), w2_cell: w2.clone(), d2, w2, roundoff, d2_max, w2_max, offsets, weight: w.clone() }
+        Self { d2_cell: None, w2_cell: None, d2, w2, roundoff, d2_max, w2_max, offsets, weight: w.clone() }
     }
 
     /// Restricts d2 and w2 to `cell` (into `d2_cell`, `w2_cell`); true when
     /// W² is a constant (then `w2` itself serves).
     fn restrict_to(&mut self, cell: &ParamBox) -> bool {
         let ([u0, u1], [v0, v1]) = (cell.u, cell.v);
-        self.d2_cell.assign_restricted(&self.d2, u0, u1, v0, v1);
+        self.d2_cell.get_or_insert_with(|| self.d2.clone()).assign_restricted(&self.d2, u0, u1, v0, v1);
         let constant_w = self.w2.degree_u() == 0 && self.w2.degree_v() == 0;
         if !constant_w {
-            self.w2_cell.assign_restricted(&self.w2, u0, u1, v0, v1);
+            self.w2_cell.get_or_insert_with(|| self.w2.clone()).assign_restricted(&self.w2, u0, u1, v0, v1);
         }
         constant_w
     }
@@ -406,7 +408,8 @@ impl Bounds {
     /// roundoff, with a, b = center ∓ tol/2).
     fn verdict(&mut self, cell: &ParamBox, center: f64, r: f64, tol: f64) -> Verdict {
         let constant_w = self.restrict_to(cell);
-        let (d2, w2) = (&self.d2_cell, if constant_w { &self.w2 } else { &self.w2_cell });
+        let d2 = self.d2_cell.as_ref().expect("restricted above");
+        let w2 = if constant_w { &self.w2 } else { self.w2_cell.as_ref().expect("restricted above") };
         let e = self.roundoff;
         let all = |test: &dyn Fn(f64, f64) -> bool| {
             if constant_w {
