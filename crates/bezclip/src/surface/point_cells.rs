@@ -11,6 +11,7 @@
 //! box is farther from Q than r holds no point within r of Q: the point
 //! search drops such cells before forming their distance nets.
 
+use crate::bernstein::bivariate::{Bernstein2, TensorGrid};
 use crate::math::{self, Vec3};
 use crate::surface::{net_speeds, RationalBezierSurface};
 
@@ -34,37 +35,26 @@ pub struct PatchCells {
 }
 
 impl PatchCells {
-    /// The cells of `patch` (64 restrictions of its net).
+    /// The cells of `patch`: its homogeneous nets cut into 8 strips in u
+    /// and each strip into 8 in v, by chains of de Casteljau splits (72
+    /// splits of each net, where 64 restrictions would take 256).
     pub fn new(patch: &RationalBezierSurface) -> Self {
-        let h = 1.0 / LEAVES as f64;
+        let x = patch.numerators();
+        let w = patch.weight();
+        let polynomial = patch.is_polynomial();
+        let strips_u: [Vec<Bernstein2>; 4] =
+            [strips(&x[0], true), strips(&x[1], true), strips(&x[2], true), if polynomial { Vec::new() } else { strips(w, true) }];
+        let error = SplitError::of(patch);
         let mut leaves = Vec::with_capacity(LEAVES * LEAVES);
-        let mut centers = Vec::with_capacity(LEAVES * LEAVES);
         for i in 0..LEAVES {
-            let (u0, u1) = (i as f64 * h, (i + 1) as f64 * h);
+            let [a, b, c] = [0, 1, 2].map(|k| strips(&strips_u[k][i], false));
+            let ws = if polynomial { Vec::new() } else { strips(&strips_u[3][i], false) };
             for j in 0..LEAVES {
-                let (v0, v1) = (j as f64 * h, (j + 1) as f64 * h);
-                leaves.push(grown_control_box(patch, &patch.restrict(u0, u1, v0, v1)));
-                centers.push(patch.eval(0.5 * (u0 + u1), 0.5 * (v0 + v1)));
+                let weights = if polynomial { w.coeffs() } else { ws[j].coeffs() };
+                leaves.push(error.grown_box([a[j].coeffs(), b[j].coeffs(), c[j].coeffs()], weights));
             }
         }
-        // Levels from the leaves up, each parent the union of its children.
-        let mut levels = vec![leaves];
-        for side in (0..CELL_DEPTH).rev().map(|l| 1usize << l) {
-            let child = levels.last().expect("the leaves");
-            let union = |(a, b): (Vec3, Vec3), (c, d): &(Vec3, Vec3)| {
-                (std::array::from_fn(|k| a[k].min(c[k])), std::array::from_fn(|k| b[k].max(d[k])))
-            };
-            let parent: Vec<(Vec3, Vec3)> = (0..side * side)
-                .map(|k| {
-                    let (i, j) = (k / side, k % side);
-                    let kids = [(2 * i, 2 * j), (2 * i, 2 * j + 1), (2 * i + 1, 2 * j), (2 * i + 1, 2 * j + 1)];
-                    kids.iter().map(|&(a, b)| &child[a * 2 * side + b]).fold(child[2 * i * 2 * side + 2 * j], union)
-                })
-                .collect();
-            levels.push(parent);
-        }
-        levels.reverse();
-        Self { boxes: levels.concat(), centers, speeds: net_speeds(patch) }
+        Self { boxes: parent_levels(leaves), centers: leaf_centers(patch), speeds: net_speeds(patch) }
     }
 
     /// The box of the cell at `depth` (0 the whole patch) holding (u, v)'s
@@ -112,22 +102,102 @@ impl PatchCells {
     }
 }
 
-/// The control box of `sub` (a restriction of `patch`) grown by a bound of
-/// the restriction's roundoff: each de Casteljau level of the two
-/// restrictions per direction (L = 2(m + n) + 2 levels in all) errs by at
-/// most 2ε times the largest coefficient, so a homogeneous coefficient by
-/// e_X = 2Lε·max|X| and a weight by e_W = 2Lε·max W; a control point
-/// X_ij / W_ij then by (e_X + |P|·e_W) / (W_ij - e_W) plus an ulp of the
-/// division, bounded with the least restricted weight.
-fn grown_control_box(patch: &RationalBezierSurface, sub: &RationalBezierSurface) -> (Vec3, Vec3) {
-    let (lo, hi) = sub.control_box();
-    let levels = (2 * (patch.degree_u() + patch.degree_v()) + 2) as f64;
-    let e_x = 2.0 * levels * f64::EPSILON * patch.numerators().iter().map(|x| x.max_abs()).fold(0.0, f64::max);
-    let e_w = 2.0 * levels * f64::EPSILON * patch.weight().max_abs();
-    let w_min = sub.weight().coeffs().iter().copied().fold(f64::INFINITY, f64::min) - e_w;
-    let p_max = (0..3).map(|k| lo[k].abs().max(hi[k].abs())).fold(0.0, f64::max);
-    let e = if w_min > 0.0 { (e_x + p_max * e_w) / w_min + 2.0 * f64::EPSILON * p_max } else { f64::INFINITY };
-    (std::array::from_fn(|k| lo[k] - e), std::array::from_fn(|k| hi[k] + e))
+/// Every level's boxes from the leaves' (row-major), each parent the union
+/// of its four children, concatenated from the root down.
+fn parent_levels(leaves: Vec<(Vec3, Vec3)>) -> Vec<(Vec3, Vec3)> {
+    let mut levels = vec![leaves];
+    for side in (0..CELL_DEPTH).rev().map(|l| 1usize << l) {
+        let child = levels.last().expect("the leaves");
+        let union = |(a, b): (Vec3, Vec3), (c, d): &(Vec3, Vec3)| {
+            (std::array::from_fn(|k| a[k].min(c[k])), std::array::from_fn(|k| b[k].max(d[k])))
+        };
+        let parent: Vec<(Vec3, Vec3)> = (0..side * side)
+            .map(|k| {
+                let (i, j) = (k / side, k % side);
+                let kids = [(2 * i, 2 * j), (2 * i, 2 * j + 1), (2 * i + 1, 2 * j), (2 * i + 1, 2 * j + 1)];
+                kids.iter().map(|&(a, b)| &child[a * 2 * side + b]).fold(child[2 * i * 2 * side + 2 * j], union)
+            })
+            .collect();
+        levels.push(parent);
+    }
+    levels.reverse();
+    levels.concat()
+}
+
+/// S at the centers of the leaves, row-major: one basis table for the
+/// 8 × 8 points ([`TensorGrid`]) for each net of the patch's degrees.
+fn leaf_centers(patch: &RationalBezierSurface) -> Vec<Vec3> {
+    let ts: [f64; LEAVES] = std::array::from_fn(|i| (i as f64 + 0.5) / LEAVES as f64);
+    let x = patch.numerators();
+    let (m, n) = (x[0].degree_u(), x[0].degree_v());
+    let grid = TensorGrid::new(m, n, &ts, &ts);
+    let mut vals = [[0.0; LEAVES * LEAVES]; 4];
+    let nets = [&x[0], &x[1], &x[2], patch.weight()];
+    for (c, net) in nets.iter().enumerate() {
+        if net.degree_u() == 0 && net.degree_v() == 0 {
+            vals[c] = [net.coeffs()[0]; LEAVES * LEAVES];
+        } else if (net.degree_u(), net.degree_v()) == (m, n) {
+            grid.eval(net.coeffs(), &mut vals[c]);
+        } else {
+            net.eval_grid(&ts, &ts, &mut vals[c]);
+        }
+    }
+    (0..LEAVES * LEAVES).map(|k| [vals[0][k] / vals[3][k], vals[1][k] / vals[3][k], vals[2][k] / vals[3][k]]).collect()
+}
+
+/// The 8 pieces of `net` on \[k/8, (k+1)/8\] in u (`along_u`) or v, by a
+/// chain of splits: the piece at 1/(8 - k) of what is left, then the rest.
+fn strips(net: &Bernstein2, along_u: bool) -> Vec<Bernstein2> {
+    let mut out = Vec::with_capacity(LEAVES);
+    let mut rest = net.clone();
+    for k in 0..LEAVES - 1 {
+        let t = 1.0 / (LEAVES - k) as f64;
+        let (piece, right) = if along_u { rest.split_u(t) } else { rest.split_v(t) };
+        out.push(piece);
+        rest = right;
+    }
+    out.push(rest);
+    out
+}
+
+/// Bounds of the roundoff of the leaves' nets: each de Casteljau level of
+/// the split chains (L = 2·8·(m + n) levels at most, each coefficient
+/// passing through every split of its chains) errs by at most 2ε times the
+/// largest coefficient, so a homogeneous coefficient by e_X = 2Lε·max|X|
+/// and a weight by e_W = 2Lε·max W.
+struct SplitError {
+    e_x: f64,
+    e_w: f64,
+}
+
+impl SplitError {
+    fn of(patch: &RationalBezierSurface) -> Self {
+        let levels = (2 * LEAVES * (patch.degree_u() + patch.degree_v()).max(1)) as f64;
+        let e_x = 2.0 * levels * f64::EPSILON * patch.numerators().iter().map(|x| x.max_abs()).fold(0.0, f64::max);
+        let e_w = 2.0 * levels * f64::EPSILON * patch.weight().max_abs();
+        Self { e_x, e_w }
+    }
+
+    /// The control box of a leaf (its homogeneous nets `x` and weights
+    /// `w`, one weight for a polynomial patch) grown by the error of its
+    /// control points: X_ij / W_ij errs by at most (e_X + |P|·e_W) /
+    /// (W_ij - e_W) plus an ulp of the division, bounded with the least
+    /// weight. An infinite box when a weight is not above its error.
+    fn grown_box(&self, x: [&[f64]; 3], w: &[f64]) -> (Vec3, Vec3) {
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for k in 0..x[0].len() {
+            let wk = if w.len() == 1 { w[0] } else { w[k] };
+            for c in 0..3 {
+                let p = x[c][k] / wk;
+                lo[c] = lo[c].min(p);
+                hi[c] = hi[c].max(p);
+            }
+        }
+        let w_min = w.iter().copied().fold(f64::INFINITY, f64::min) - self.e_w;
+        let p_max = (0..3).map(|k| lo[k].abs().max(hi[k].abs())).fold(0.0, f64::max);
+        let e = if w_min > 0.0 { (self.e_x + p_max * self.e_w) / w_min + 2.0 * f64::EPSILON * p_max } else { f64::INFINITY };
+        (std::array::from_fn(|k| lo[k] - e), std::array::from_fn(|k| hi[k] + e))
+    }
 }
 
 #[cfg(test)]
