@@ -2,7 +2,7 @@
 //! 100, 1,000 and 10,000 bicubic patches, answered through the surface's
 //! bounding volume hierarchy. Besides criterion's timings, prints a table
 //! of the median time and `stats.subdivisions` per model size (the rows of
-//! BENCHMARKS.md).
+//! BENCHMARKS.md). Every patch's nets and cells are formed before timing.
 #![allow(missing_docs)]
 
 use bezclip::query::dispatch::{run, Op};
@@ -51,8 +51,11 @@ fn models() -> Vec<(usize, Shape, Vec<Shape>)> {
                     Shape::Point(Point { at: [rng.gen_range(0.0..nx as f64), rng.gen_range(0.0..ny as f64), rng.gen_range(-0.5..0.5)] })
                 })
                 .collect();
+            // Form every patch's nets and cells once, outside the timings (a
+            // first query on a patch forms its own; a batch prepares them
+            // all), and build the hierarchy.
+            s.prepare_distance_nets();
             let shape = Shape::Surface(s);
-            // Build the hierarchy once, outside the timings.
             let mut stats = QueryStats::default();
             run(Op::Distance, &shape, &Shape::Point(Point { at: [0.0; 3] }), &QueryOptions::default(), &mut stats).unwrap();
             (n, shape, points)
