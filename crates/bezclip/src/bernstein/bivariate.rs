@@ -673,9 +673,19 @@ impl TensorJet {
     /// (p, p_u, p_v, p_uu, p_uv, p_vv) of the row-major net `c` of the
     /// jet's degrees.
     pub fn eval_with_hessian(&self, c: &[f64]) -> [f64; 6] {
-        let nv = self.v[0].len();
+        // Rows of bicubic nets at a constant length (the loops unrolled).
+        match self.v[0].len() {
+            4 => self.hessian_rows(c, 4),
+            nv => self.hessian_rows(c, nv),
+        }
+    }
+
+    /// [`TensorJet::eval_with_hessian`] with rows of `nv` coefficients.
+    #[inline(always)]
+    fn hessian_rows(&self, c: &[f64], nv: usize) -> [f64; 6] {
         let [bu, du, ddu] = &self.u;
         let [bv, dv, ddv] = &self.v;
+        let (bv, dv, ddv) = (&bv[..nv], &dv[..nv], &ddv[..nv]);
         let mut out = [0.0; 6];
         for (((row, bu), du), ddu) in c.chunks_exact(nv).zip(bu).zip(du).zip(ddu) {
             let (mut r, mut rv, mut rvv) = (0.0, 0.0, 0.0);

@@ -361,7 +361,12 @@ pub fn basis_with_derivative(n: usize, t: f64) -> (Coeffs, Coeffs) {
 /// If a slice is shorter than n + 1.
 #[inline]
 pub fn basis_with_derivative_into(n: usize, t: f64, b: &mut [f64], d: &mut [f64]) {
-    if n == 0 {
+    if n == 3 {
+        // Bicubic patches and cubic curves: the closed forms (each a few ulps).
+        let [cb, cd, _] = cubic_basis_jet(t);
+        b[..4].copy_from_slice(&cb);
+        d[..4].copy_from_slice(&cd);
+    } else if n == 0 {
         (b[0], d[0]) = (1.0, 0.0);
     } else {
         basis_into(n - 1, t, b);
@@ -379,6 +384,13 @@ pub fn basis_with_derivative_into(n: usize, t: f64, b: &mut [f64], d: &mut [f64]
 /// # Panics
 /// If a slice is shorter than n + 1.
 pub fn basis_with_derivatives_into(n: usize, t: f64, b: &mut [f64], d: &mut [f64], dd: &mut [f64]) {
+    if n == 3 {
+        let [cb, cd, cdd] = cubic_basis_jet(t);
+        b[..4].copy_from_slice(&cb);
+        d[..4].copy_from_slice(&cd);
+        dd[..4].copy_from_slice(&cdd);
+        return;
+    }
     dd[..=n].iter_mut().for_each(|x| *x = 0.0);
     if n == 0 {
         (b[0], d[0]) = (1.0, 0.0);
@@ -396,6 +408,29 @@ pub fn basis_with_derivatives_into(n: usize, t: f64, b: &mut [f64], d: &mut [f64
     }
     basis_into(n - 1, t, b);
     derivative_then_raise(n, t, b, d);
+}
+
+/// The cubic Bernstein basis at t with its first and second derivatives,
+/// in closed form (s = 1 - t):
+///
+/// ```text
+/// B   = (s³, 3ts², 3t²s, t³)
+/// B'  = (-3s², 3s(s - 2t), 3t(2s - t), 3t²)
+/// B'' = (6s, 6(t - 2s), 6(s - 2t), 6t)
+/// ```
+///
+/// Each term has one sign on \[0, 1\] or is a difference of two terms of
+/// the size of the result's scale, so it errs by a few ulps of 6 (as the
+/// triangle's values do).
+#[inline]
+fn cubic_basis_jet(t: f64) -> [[f64; 4]; 3] {
+    let s = 1.0 - t;
+    let (ss, tt, ts) = (s * s, t * t, t * s);
+    [
+        [ss * s, 3.0 * ts * s, 3.0 * ts * t, tt * t],
+        [-3.0 * ss, 3.0 * s * (s - 2.0 * t), 3.0 * t * (2.0 * s - t), 3.0 * tt],
+        [6.0 * s, 6.0 * (t - 2.0 * s), 6.0 * (s - 2.0 * t), 6.0 * t],
+    ]
 }
 
 /// With the level n - 1 of the basis in `b[..n]` (n >= 1): its derivative
@@ -683,6 +718,31 @@ mod tests {
                     assert!((b[i] - exact).abs() <= 1e-13 * (1.0 + exact.abs()), "n {n} i {i} t {t}");
                     assert!((d[i] - c * (a - e)).abs() <= 1e-12 * (1.0 + (c * (a - e)).abs()), "n {n} i {i} t {t}");
                 }
+            }
+        }
+    }
+
+    /// The cubic closed forms against de Casteljau's triangle (the basis)
+    /// and against the derivatives of the other degrees' path, raised:
+    /// B_i^3' = 3 (B_{i-1}^2 - B_i^2), B_i^3'' = 6 (B_{i-2}^1 - 2 B_{i-1}^1 + B_i^1).
+    #[test]
+    fn cubic_closed_forms_match_the_triangle() {
+        for k in 0..=40 {
+            let t = -0.25 + 1.5 * k as f64 / 40.0;
+            let [b, d, dd] = cubic_basis_jet(t);
+            let mut tri = [0.0; 4];
+            basis_into(3, t, &mut tri);
+            let mut b2 = [0.0; 4];
+            basis_into(2, t, &mut b2[..3]);
+            let b1 = [1.0 - t, t];
+            let at = |v: &[f64], i: isize| if i < 0 || i as usize >= v.len() { 0.0 } else { v[i as usize] };
+            for i in 0..4isize {
+                let di = 3.0 * (at(&b2[..3], i - 1) - at(&b2[..3], i));
+                let ddi = 6.0 * (at(&b1, i - 2) - 2.0 * at(&b1, i - 1) + at(&b1, i));
+                let i_ = i as usize;
+                assert!((b[i_] - tri[i_]).abs() <= 1e-15 * 8.0, "t {t} i {i}");
+                assert!((d[i_] - di).abs() <= 1e-14 * 8.0, "t {t} i {i}");
+                assert!((dd[i_] - ddi).abs() <= 1e-14 * 8.0, "t {t} i {i}");
             }
         }
     }
