@@ -81,6 +81,20 @@ impl PatchCells {
         })
     }
 
+    /// True when some leaf's box is not beyond `r` from `q` (see
+    /// [`PatchCells::cell_beyond`]), searched from the root down through
+    /// the boxes that are not: false proves the patch farther than r.
+    pub fn any_leaf_within(&self, q: &Vec3, r: f64) -> bool {
+        fn descend(cells: &PatchCells, depth: usize, i: usize, j: usize, q: &Vec3, r: f64) -> bool {
+            let h = 1.0 / (1usize << depth) as f64;
+            if cells.cell_beyond(depth, i as f64 * h, j as f64 * h, q, r) {
+                return false;
+            }
+            depth == CELL_DEPTH || (0..4).any(|k| descend(cells, depth + 1, 2 * i + k / 2, 2 * j + k % 2, q, r))
+        }
+        descend(self, 0, 0, 0, q, r)
+    }
+
     /// The least distance from `q` to the leaves' center points, and the
     /// (u, v) of that center.
     pub fn nearest_center(&self, q: &Vec3) -> (f64, (f64, f64)) {
@@ -253,5 +267,11 @@ mod tests {
         assert!(cells.cell_beyond(0, 0.0, 0.0, &q, 0.8));
         assert!(!cells.cell_beyond(2, 0.5, 0.5, &q, 1.2));
         assert!(!cells.cell_beyond(CELL_DEPTH + 1, 0.5, 0.5, &q, 0.0));
+        // The patch lies within 0.15 of z = 0 (its control points' heights):
+        // below it by 1, no leaf is within 0.8, and a point on it is within
+        // every radius of its leaf.
+        assert!(!cells.any_leaf_within(&q, 0.8));
+        assert!(cells.any_leaf_within(&q, 1.2));
+        assert!(cells.any_leaf_within(&p.eval(0.3, 0.7), 0.0));
     }
 }

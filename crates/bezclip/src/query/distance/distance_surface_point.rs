@@ -464,6 +464,10 @@ pub fn closest_points_surface_point(
             let patch = &surface.patches[k];
             let bez = &patch.bezier;
             let cells = surface.point_cells(k);
+            if !cells.any_leaf_within(q, best + tol) {
+                // Every leaf's box is beyond best + tol: nothing here is nearer.
+                return Ok(best + tol);
+            }
             let (seed, seed_at) = seed_distance(bez, cells, q);
             best = best.min(seed);
             let nets = surface.distance_nets(k);
