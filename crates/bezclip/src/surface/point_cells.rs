@@ -37,23 +37,24 @@ pub struct PatchCells {
 impl PatchCells {
     /// The cells of `patch`: its homogeneous nets cut into 8 strips in u
     /// and each strip into 8 in v, by chains of de Casteljau splits (72
-    /// splits of each net, where 64 restrictions would take 256).
+    /// splits of each net, where 64 restrictions would take 256), in
+    /// storage formed once.
     pub fn new(patch: &RationalBezierSurface) -> Self {
         let x = patch.numerators();
         let w = patch.weight();
         let polynomial = patch.is_polynomial();
-        let strips_u: [Vec<Bernstein2>; 4] =
-            [strips(&x[0], true), strips(&x[1], true), strips(&x[2], true), if polynomial { Vec::new() } else { strips(w, true) }];
-        let error = SplitError::of(patch);
-        let mut leaves = Vec::with_capacity(LEAVES * LEAVES);
-        for i in 0..LEAVES {
-            let [a, b, c] = [0, 1, 2].map(|k| strips(&strips_u[k][i], false));
-            let ws = if polynomial { Vec::new() } else { strips(&strips_u[3][i], false) };
-            for j in 0..LEAVES {
-                let weights = if polynomial { w.coeffs() } else { ws[j].coeffs() };
-                leaves.push(error.grown_box([a[j].coeffs(), b[j].coeffs(), c[j].coeffs()], weights));
-            }
+        let mut nets: Vec<Bernstein2> = x.to_vec();
+        if !polynomial {
+            nets.push(w.clone());
         }
+        let error = SplitError::of(patch);
+        let mut leaves = vec![([0.0; 3], [0.0; 3]); LEAVES * LEAVES];
+        split_chain(&nets, true, |i, strip| {
+            split_chain(strip, false, |j, leaf| {
+                let weights = if polynomial { w.coeffs() } else { leaf[3].coeffs() };
+                leaves[i * LEAVES + j] = error.grown_box([leaf[0].coeffs(), leaf[1].coeffs(), leaf[2].coeffs()], weights);
+            });
+        });
         Self { boxes: parent_levels(leaves), centers: leaf_centers(patch), speeds: net_speeds(patch) }
     }
 
@@ -159,19 +160,25 @@ fn leaf_centers(patch: &RationalBezierSurface) -> Vec<Vec3> {
     (0..LEAVES * LEAVES).map(|k| [vals[0][k] / vals[3][k], vals[1][k] / vals[3][k], vals[2][k] / vals[3][k]]).collect()
 }
 
-/// The 8 pieces of `net` on \[k/8, (k+1)/8\] in u (`along_u`) or v, by a
-/// chain of splits: the piece at 1/(8 - k) of what is left, then the rest.
-fn strips(net: &Bernstein2, along_u: bool) -> Vec<Bernstein2> {
-    let mut out = Vec::with_capacity(LEAVES);
-    let mut rest = net.clone();
+/// Calls `f(k, pieces)` for k = 0 to 7 with the pieces of every net of
+/// `nets` on \[k/8, (k+1)/8\] in u (`along_u`) or v, by one chain of
+/// splits: the piece at 1/(8 - k) of what is left, then the rest.
+fn split_chain(nets: &[Bernstein2], along_u: bool, mut f: impl FnMut(usize, &[Bernstein2])) {
+    let mut rest = nets.to_vec();
+    let (mut piece, mut right) = (rest.clone(), rest.clone());
     for k in 0..LEAVES - 1 {
         let t = 1.0 / (LEAVES - k) as f64;
-        let (piece, right) = if along_u { rest.split_u(t) } else { rest.split_v(t) };
-        out.push(piece);
-        rest = right;
+        for ((net, p), r) in rest.iter().zip(&mut piece).zip(&mut right) {
+            if along_u {
+                net.split_u_into(t, p, r);
+            } else {
+                net.split_v_into(t, p, r);
+            }
+        }
+        f(k, &piece);
+        std::mem::swap(&mut rest, &mut right);
     }
-    out.push(rest);
-    out
+    f(LEAVES - 1, &rest);
 }
 
 /// Bounds of the roundoff of the leaves' nets: each de Casteljau level of
@@ -195,21 +202,22 @@ impl SplitError {
     /// The control box of a leaf (its homogeneous nets `x` and weights
     /// `w`, one weight for a polynomial patch) grown by the error of its
     /// control points: X_ij / W_ij errs by at most (e_X + |P|·e_W) /
-    /// (W_ij - e_W) plus an ulp of the division, bounded with the least
+    /// (W_ij - e_W) plus the ulps of the division, bounded with the least
     /// weight. An infinite box when a weight is not above its error.
     fn grown_box(&self, x: [&[f64]; 3], w: &[f64]) -> (Vec3, Vec3) {
         let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
         for k in 0..x[0].len() {
-            let wk = if w.len() == 1 { w[0] } else { w[k] };
+            let inv = 1.0 / if w.len() == 1 { w[0] } else { w[k] };
             for c in 0..3 {
-                let p = x[c][k] / wk;
+                let p = x[c][k] * inv;
                 lo[c] = lo[c].min(p);
                 hi[c] = hi[c].max(p);
             }
         }
         let w_min = w.iter().copied().fold(f64::INFINITY, f64::min) - self.e_w;
         let p_max = (0..3).map(|k| lo[k].abs().max(hi[k].abs())).fold(0.0, f64::max);
-        let e = if w_min > 0.0 { (self.e_x + p_max * self.e_w) / w_min + 2.0 * f64::EPSILON * p_max } else { f64::INFINITY };
+        // The quotient as a product with the reciprocal: two roundings.
+        let e = if w_min > 0.0 { (self.e_x + p_max * self.e_w) / w_min + 3.0 * f64::EPSILON * p_max } else { f64::INFINITY };
         (std::array::from_fn(|k| lo[k] - e), std::array::from_fn(|k| hi[k] + e))
     }
 }
