@@ -155,10 +155,10 @@ impl Bvh {
             return Ok(());
         }
         let mut cutoff = f64::INFINITY;
-        let mut heap = BinaryHeap::new();
+        let mut heap = BinaryHeap::with_capacity(16);
         heap.push(Entry { key: lower(&self.nodes[0].bbox), node: 0 });
         // Leaf patches go on a second heap so that they too come in order.
-        let mut patches: BinaryHeap<Entry> = BinaryHeap::new();
+        let mut patches: BinaryHeap<Entry> = BinaryHeap::with_capacity(8);
         loop {
             let next_node = heap.peek().map_or(f64::INFINITY, |e| e.key);
             let next_patch = patches.peek().map_or(f64::INFINITY, |e| e.key);

@@ -615,11 +615,13 @@ fn screen(
     let (speed_u, speed_v) = cells.speeds();
     let ptol = |s: f64| if s > 0.0 { (tol / s).min(MAX_PARAM_TOL) } else { MAX_PARAM_TOL };
     let ptol = [ptol(speed_u), ptol(speed_v)];
-    let mut out = Screened { survivors: Vec::new(), kept: Vec::new() };
+    let mut out = Screened { survivors: Vec::new(), kept: Vec::with_capacity(8) };
     // The nets of each cell (W²'s only when it is not a constant), their
     // storage recycled through `spare`.
-    let mut spare: Vec<Bernstein2> = Vec::new();
-    let mut stack: Vec<ScreenCell> = vec![(ParamBox::UNIT, 0usize, bounds.d2.clone(), (!constant_w).then(|| bounds.w2.clone()))];
+    // Capacities for a typical patch (a dozen cells live at once).
+    let mut spare: Vec<Bernstein2> = Vec::with_capacity(16);
+    let mut stack: Vec<ScreenCell> = Vec::with_capacity(16);
+    stack.push((ParamBox::UNIT, 0usize, bounds.d2.clone(), (!constant_w).then(|| bounds.w2.clone())));
     while let Some((cell, depth, d2, w2_cell)) = stack.pop() {
         let w2 = w2_cell.as_ref().unwrap_or(&bounds.w2);
         let r = *best + tol;
