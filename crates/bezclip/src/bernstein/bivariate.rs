@@ -56,10 +56,8 @@ impl Bernstein2 {
     /// p(u, v) = Σ_i B_i(u) Σ_j B_j(v) c_ij, both bases from de Casteljau's
     /// triangle ([`super::basis_into`]).
     pub fn eval(&self, u: f64, v: f64) -> f64 {
-        let (mut bu, mut bv): (Coeffs, Coeffs) = (smallvec::smallvec![0.0; self.degree_u + 1], smallvec::smallvec![0.0; self.degree_v + 1]);
-        super::basis_into(self.degree_u, u, &mut bu);
-        super::basis_into(self.degree_v, v, &mut bv);
-        self.coeffs.chunks_exact(self.degree_v + 1).zip(&bu).map(|(row, b)| b * row.iter().zip(&bv).map(|(c, w)| c * w).sum::<f64>()).sum()
+        let [p] = eval_nets([self], u, v);
+        p
     }
 
     /// The univariate polynomial in u along the row of fixed v (an iso-curve).
@@ -299,6 +297,21 @@ pub(crate) fn net_second_derivative_bounds(c: &[f64], m: usize, n: usize) -> (f6
     }
     let buv = if m == 0 || n == 0 { 0.0 } else { kuv * duv_lo.abs().max(duv_hi.abs()) };
     (if m < 2 { 0.0 } else { ku * duu }, if n < 2 { 0.0 } else { kv * dvv }, buv)
+}
+
+/// The values at (u, v) of nets of equal degrees, from one pair of bases
+/// (each value is [`Bernstein2::eval`]'s, to the bit: that is this for one
+/// net).
+///
+/// # Panics
+/// If the degrees differ.
+pub fn eval_nets<const K: usize>(nets: [&Bernstein2; K], u: f64, v: f64) -> [f64; K] {
+    let (m, n) = (nets[0].degree_u, nets[0].degree_v);
+    assert!(nets.iter().all(|p| p.degree_u == m && p.degree_v == n), "eval_nets needs equal degrees");
+    let (mut bu, mut bv): (Coeffs, Coeffs) = (smallvec::smallvec![0.0; m + 1], smallvec::smallvec![0.0; n + 1]);
+    super::basis_into(m, u, &mut bu);
+    super::basis_into(n, v, &mut bv);
+    nets.map(|p| p.coeffs.chunks_exact(n + 1).zip(&bu).map(|(row, b)| b * row.iter().zip(&bv).map(|(c, w)| c * w).sum::<f64>()).sum())
 }
 
 /// The tensor product p(u)·q(v) of two univariate polynomials.
@@ -1071,6 +1084,29 @@ mod tests {
         let bound = n.derivative_u_bound();
         let du = n.derivative_u();
         assert!(du.coeffs().iter().zip(bound.coeffs()).all(|(x, y)| x.abs() <= *y));
+    }
+
+    #[test]
+    /// Against the double sum Σ C(m,i) C(n,j) u^i (1-u)^(m-i) v^j (1-v)^(n-j) c_ij.
+    fn eval_nets_matches_the_double_sum() {
+        let binomial = |n: usize, k: usize| (0..k).fold(1.0, |acc, i| acc * (n - i) as f64 / (i + 1) as f64);
+        let basis = |n: usize, i: usize, t: f64| binomial(n, i) * t.powi(i as i32) * (1.0 - t).powi((n - i) as i32);
+        for (m, n) in [(0, 0), (1, 3), (3, 3), (4, 2)] {
+            let net =
+                |k: usize| Bernstein2::new(m, n, (0..(m + 1) * (n + 1)).map(|i| ((i * 7 + k * 3) % 11) as f64 * 0.37 - 1.3).collect());
+            let nets = [net(0), net(1), net(2)];
+            for (u, v) in [(0.0, 0.0), (0.3, 0.8), (1.0, 0.45), (-0.2, 1.1)] {
+                let got = eval_nets([&nets[0], &nets[1], &nets[2]], u, v);
+                for (p, g) in nets.iter().zip(got) {
+                    let want: f64 = (0..=m)
+                        .flat_map(|i| (0..=n).map(move |j| (i, j)))
+                        .map(|(i, j)| basis(m, i, u) * basis(n, j, v) * p.coeff(i, j))
+                        .sum();
+                    assert!((g - want).abs() <= 1e-13, "degrees ({m}, {n}) at ({u}, {v}): {g} vs {want}");
+                    assert_eq!(g.to_bits(), p.eval(u, v).to_bits());
+                }
+            }
+        }
     }
 
     #[test]

@@ -123,8 +123,21 @@ impl RationalBezierSurface {
 
     /// S(u, v).
     pub fn eval(&self, u: f64, v: f64) -> Vec3 {
-        let w = self.w.eval(u, v);
-        [self.x[0].eval(u, v) / w, self.x[1].eval(u, v) / w, self.x[2].eval(u, v) / w]
+        // One basis for the numerators (and a rational weight, of their
+        // degrees): each value is Bernstein2::eval's, to the bit.
+        let same = |p: &Bernstein2| (p.degree_u(), p.degree_v()) == (self.x[0].degree_u(), self.x[0].degree_v());
+        if !(same(&self.x[1]) && same(&self.x[2]) && (self.is_polynomial() || same(&self.w))) {
+            let w = self.w.eval(u, v);
+            return [self.x[0].eval(u, v) / w, self.x[1].eval(u, v) / w, self.x[2].eval(u, v) / w];
+        }
+        let nets = [&self.x[0], &self.x[1], &self.x[2], &self.w];
+        let [x, y, z, w] = if self.is_polynomial() {
+            let [x, y, z] = crate::bernstein::bivariate::eval_nets([nets[0], nets[1], nets[2]], u, v);
+            [x, y, z, self.w.coeffs()[0]]
+        } else {
+            crate::bernstein::bivariate::eval_nets(nets, u, v)
+        };
+        [x / w, y / w, z / w]
     }
 
     /// (∂S/∂u, ∂S/∂v) at (u, v), by the quotient rule.
