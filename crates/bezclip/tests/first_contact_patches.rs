@@ -44,6 +44,18 @@ fn gap(patch: &RefPatch, x: &V3, r: f64) -> f64 {
     dense_min(2, 16, 3, &|uv: &[f64]| sub(&patch.eval(uv[0], uv[1]), x)).1 - r
 }
 
+/// A reported contact at `time` against the sampled gaps `samples` (s,
+/// gap): no sample before it penetrates, and it is no later than the first
+/// sample that does.
+fn assert_first(samples: &[(f64, f64)], time: f64, what: &str) {
+    for (s, g) in samples.iter().filter(|(s, _)| *s < time - 1e-9) {
+        assert!(*g >= -REF_ACCURACY, "{what}: penetration at s = {s} (gap {g:e}) before the reported contact s = {time}");
+    }
+    if let Some((s, _)) = samples.iter().find(|(_, g)| *g < -REF_ACCURACY) {
+        assert!(time <= s + 1e-9, "{what}: contact at {time} after the penetrating sample {s}");
+    }
+}
+
 /// A path through the patch's region: from above it to below it (so that
 /// most balls hit), as a segment, a parabola or a rational cubic; or a
 /// segment passing above it (kind 3: most miss, some graze).
@@ -68,8 +80,8 @@ fn first_contacts_with_random_rational_patches_match_dense_sampling() {
     assert!(hits >= 24 && misses >= 4, "hits {hits}, misses {misses}");
 }
 
-/// Polynomial patches and paths: the clearance of a miss comes from the
-/// trivariate branch and bound there (rational ones use the sweep).
+/// Polynomial patches and paths, half of them passing above the patch: the
+/// clearances of their misses come from the trivariate branch and bound.
 #[test]
 fn first_contacts_and_clearances_with_random_polynomial_patches_match_dense_sampling() {
     let (hits, misses) = check_random_cases(7, 36, 1.0, &[0, 1, 3, 3]);
@@ -105,12 +117,7 @@ fn check_random_cases(seed: u64, count: usize, w: f64, kinds: &[usize]) -> (usiz
                 assert!((dist(&c.center, &c.at.point) - r).abs() <= 1e-7, "{what}: the place is not at the ball's radius");
                 let (u, v) = (c.at.param[0], c.at.param[1]);
                 assert!(dist(&patch.eval(u, v), &c.at.point) <= 1e-9, "{what}: the place is not the patch's at its (u, v)");
-                for (s, g) in samples.iter().filter(|(s, _)| *s < c.time - 1e-9) {
-                    assert!(*g >= -REF_ACCURACY, "{what}: penetration at s = {s} (gap {g:e}) before the reported contact s = {}", c.time);
-                }
-                if let Some(s) = first_penetration {
-                    assert!(c.time <= s + 1e-9, "{what}: contact at {} after the penetrating sample {s}", c.time);
-                }
+                assert_first(&samples, c.time, &what);
             }
             (None, Some((clearance, at))) => {
                 misses += 1;
@@ -222,12 +229,7 @@ fn first_contacts_with_a_many_patch_model_match_dense_sampling() {
                 let g = gap(&c.center, r);
                 assert!(g.abs() <= REF_ACCURACY, "case {case}: the gap at the contact s = {} is {g:e}", c.time);
                 assert!(dist(&surface_point(&patches, &c.at.param), &c.at.point) <= 1e-9, "case {case}: the place is not the model's");
-                for (s, g) in samples.iter().filter(|(s, _)| *s < c.time - 1e-9) {
-                    assert!(*g >= -REF_ACCURACY, "case {case}: penetration at s = {s} before the contact s = {}", c.time);
-                }
-                if let Some(s) = first_penetration {
-                    assert!(c.time <= s + 1e-9, "case {case}: contact at {} after the penetrating sample {s}", c.time);
-                }
+                assert_first(&samples, c.time, &format!("case {case}"));
             }
             (None, Some((clearance, at))) => {
                 misses += 1;

@@ -3,11 +3,12 @@
 //! boxes of the cells of a quadtree of depth [`CELL_DEPTH`] over the patch,
 //! the surface's points at the centers of its leaves, and the net speeds.
 //!
-//! A leaf's box is the control box of the sub-patch restricted to it (with
-//! weights > 0 the sub-patch lies in the convex hull of its control points,
-//! so in the box), grown by a bound of the restriction's roundoff; a parent's is the union of its children's, which holds
-//! the parent's part of the patch and is no larger than its own control box
-//! (the children's control points lie in the parent's hull). A cell whose
+//! A leaf's box is the control box of the sub-patch on it (with weights > 0
+//! the sub-patch lies in the convex hull of its control points, so in the
+//! box), grown by a bound of the splits' roundoff; a parent's is the union
+//! of its children's, which holds the parent's part of the patch and is no
+//! larger than its own control box (the children's control points lie in
+//! the parent's hull). A cell whose
 //! box is farther from Q than r holds no point within r of Q: the point
 //! search drops such cells before forming their distance nets.
 
@@ -71,15 +72,24 @@ impl PatchCells {
         self.boxes.get(offset + index(u0) * side + index(v0))
     }
 
-    /// True when the cell at `depth` with lower corner (u0, v0) (see
-    /// [`PatchCells::cell_box`]) is proven farther than `r` from `q`: its
-    /// (grown) box's distance exceeds r by more than a few ulps of q and
-    /// the box. False below [`CELL_DEPTH`] (no box there).
+    /// The distance from `q` to the box of the cell at `depth` with lower
+    /// corner (u0, v0) (see [`PatchCells::cell_box`]; 0 below
+    /// [`CELL_DEPTH`], where there is no box), or `None` when that proves
+    /// the cell farther than `r` from q: the (grown) box's distance exceeds
+    /// r by more than a few ulps of q and the box.
+    pub fn cell_gap(&self, depth: usize, u0: f64, v0: f64, q: &Vec3, r: f64) -> Option<f64> {
+        let Some((lo, hi)) = self.cell_box(depth, u0, v0) else {
+            return Some(0.0);
+        };
+        let scale = (0..3).map(|k| q[k].abs().max(lo[k].abs()).max(hi[k].abs())).fold(0.0, f64::max);
+        let gap = math::box_distance(lo, hi, q);
+        (gap <= r + 8.0 * f64::EPSILON * scale).then_some(gap)
+    }
+
+    /// True when [`PatchCells::cell_gap`] proves the cell farther than `r`
+    /// from `q`.
     pub fn cell_beyond(&self, depth: usize, u0: f64, v0: f64, q: &Vec3, r: f64) -> bool {
-        self.cell_box(depth, u0, v0).is_some_and(|(lo, hi)| {
-            let scale = (0..3).map(|k| q[k].abs().max(lo[k].abs()).max(hi[k].abs())).fold(0.0, f64::max);
-            math::box_distance(lo, hi, q) > r + 8.0 * f64::EPSILON * scale
-        })
+        self.cell_gap(depth, u0, v0, q, r).is_none()
     }
 
     /// True when some leaf's box is not beyond `r` from `q` (see

@@ -27,7 +27,10 @@
 //! 2. **Screening** (`screen`): a quadtree of depth `SCREEN_DEPTH` over
 //!    the patch, the nets of |Y|² and W² halved along with the cells. To
 //!    depth 3 a cell whose control box ([`PatchCells`]) is farther than
-//!    r = best + tol is dropped before its nets are formed. A cell
+//!    r = best + tol is dropped before its nets are formed (a patch none
+//!    of whose leaf boxes is within r is skipped before it is seeded), the
+//!    nearest box is judged first, and a patch unsettled as a whole goes
+//!    straight to its few live cells of depth 2 (`jump_to_depth_2`). A cell
 //!    is dropped when every coefficient of F_r, r = best + tol, exceeds the
 //!    roundoff (|S - Q| > r on the closed cell). It is kept for the edges
 //!    only when one partial derivative of F_ρ keeps one sign on it for
@@ -83,7 +86,7 @@ use crate::query::extrema::extrema_surface_point::{edge_map, place_on_patch, Pat
 use crate::query::surface_roots::MAX_PARAM_TOL;
 use crate::query::{DistanceResult, Place, QueryError, QueryOptions, QueryStats};
 use crate::surface::distance_nets::DistanceNets;
-use crate::surface::point_cells::{PatchCells, CELL_DEPTH};
+use crate::surface::point_cells::PatchCells;
 use crate::surface::{RationalBezierSurface, Surface, SurfacePatch};
 
 /// The closest places on a surface to a point.
@@ -647,7 +650,8 @@ fn screen(
         let (lo_u, hi_u, lo_v, hi_v) = ([cell.u[0], um], [um, cell.u[1]], [cell.v[0], vm], [vm, cell.v[1]]);
         let quarter_cells =
             [ParamBox { u: lo_u, v: lo_v }, ParamBox { u: lo_u, v: hi_v }, ParamBox { u: hi_u, v: lo_v }, ParamBox { u: hi_u, v: hi_v }];
-        let live = quarter_cells.map(|c| !cells.cell_beyond(depth + 1, c.u[0], c.v[0], q, r));
+        let gaps = quarter_cells.map(|c| cells.cell_gap(depth + 1, c.u[0], c.v[0], q, r));
+        let live = gaps.map(|g| g.is_some());
         let halves = [live[0] || live[1], live[2] || live[3]];
         if halves == [false, false] {
             spare.push(d2);
@@ -666,17 +670,10 @@ fn screen(
         spare.push(d2);
         spare.extend(w2_cell);
         // Nearest box last, so that it is judged first (its minimum lowers
-        // r for the others).
+        // r for the others); below the boxes every gap is 0, the order kept.
         let mut order = [0usize, 1, 2, 3];
-        if depth < CELL_DEPTH {
-            let gap = |k: usize| {
-                cells
-                    .cell_box(depth + 1, quarter_cells[k].u[0], quarter_cells[k].v[0])
-                    .map_or(0.0, |(lo, hi)| math::box_distance(lo, hi, q))
-            };
-            let gaps = [gap(0), gap(1), gap(2), gap(3)];
-            order.sort_by(|&a, &b| gaps[b].total_cmp(&gaps[a]));
-        }
+        let gap = gaps.map(|g| g.unwrap_or(f64::INFINITY));
+        order.sort_by(|&a, &b| gap[b].total_cmp(&gap[a]));
         let mut d_quarters = d_quarters.map(Some);
         let mut w_quarters = w_quarters.map(Some);
         for k in order {
@@ -716,8 +713,8 @@ fn jump_to_depth_2(
     for i in 0..4 {
         for j in 0..4 {
             let (u0, v0) = (i as f64 * 0.25, j as f64 * 0.25);
-            if let Some((lo, hi)) = cells.cell_box(2, u0, v0).filter(|_| !cells.cell_beyond(2, u0, v0, q, r)) {
-                live.push((math::box_distance(lo, hi, q), ParamBox { u: [u0, u0 + 0.25], v: [v0, v0 + 0.25] }));
+            if let Some(gap) = cells.cell_gap(2, u0, v0, q, r) {
+                live.push((gap, ParamBox { u: [u0, u0 + 0.25], v: [v0, v0 + 0.25] }));
             }
         }
     }
