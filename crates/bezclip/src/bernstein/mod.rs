@@ -325,6 +325,56 @@ pub fn eval_coeffs_with_derivative(c: &[f64], t: f64) -> (f64, f64) {
     (v * s + tk * t * c[n], n as f64 * d)
 }
 
+/// Most coefficients a [`HornerJet`] holds in its own arrays (degree 15);
+/// above it evaluates by [`eval_coeffs_with_derivative`].
+const HORNER_JET_MAX: usize = 16;
+
+/// (p(t), p'(t)) of one polynomial at many t: the Horner scheme of
+/// [`eval_coeffs_with_derivative`] with its binomial products
+/// C(n,k)·c_k and C(n-1,k)·(c_{k+1} - c_k) formed once, so that each
+/// evaluation (a Newton step) costs about 4n flops. Same error bound.
+pub struct HornerJet<'a> {
+    c: &'a [f64],
+    value: [f64; HORNER_JET_MAX],
+    slope: [f64; HORNER_JET_MAX],
+}
+
+impl<'a> HornerJet<'a> {
+    /// The jet of coefficients `c` (at least one).
+    pub fn new(c: &'a [f64]) -> Self {
+        let mut jet = Self { c, value: [0.0; HORNER_JET_MAX], slope: [0.0; HORNER_JET_MAX] };
+        let n1 = c.len();
+        if (2..=HORNER_JET_MAX).contains(&n1) {
+            let n = n1 - 1;
+            let (bv, bd) = (&BINOMIAL[n], &BINOMIAL[n - 1]);
+            for k in 0..n1 {
+                jet.value[k] = bv[k] * c[k];
+            }
+            for k in 0..n {
+                jet.slope[k] = bd[k] * (c[k + 1] - c[k]);
+            }
+        }
+        jet
+    }
+
+    /// (p(t), p'(t)); any real t (outside \[0, 1\] by de Casteljau).
+    pub fn eval(&self, t: f64) -> (f64, f64) {
+        let n1 = self.c.len();
+        if !(2..=HORNER_JET_MAX).contains(&n1) || !(0.0..=1.0).contains(&t) {
+            return eval_coeffs_with_derivative(self.c, t);
+        }
+        let n = n1 - 1;
+        let s = 1.0 - t;
+        let (mut tk, mut v, mut d) = (1.0, self.value[0], self.slope[0]);
+        for k in 1..n {
+            tk *= t;
+            v = v * s + tk * self.value[k];
+            d = d * s + tk * self.slope[k];
+        }
+        (v * s + tk * t * self.value[n], n as f64 * d)
+    }
+}
+
 /// The Bernstein basis of degree n at t, B_0^n(t), …, B_n^n(t), into
 /// `b[..n + 1]`, by de Casteljau's triangle B_i^r = (1 - t) B_i^{r-1} +
 /// t B_{i-1}^{r-1} (any real t; every term in \[0, 1\] for t in \[0, 1\]).
@@ -699,6 +749,22 @@ mod tests {
         }
         let s = p.sub(&q);
         assert!((s.eval(0.37) - (p.eval(0.37) - q.eval(0.37))).abs() < 1e-13);
+    }
+
+    #[test]
+    fn horner_jet_matches_de_casteljau() {
+        // Degrees 1 to 20: the jet's own arrays up to 15, the fallback above.
+        for n in 1..=20usize {
+            let c: Vec<f64> = (0..=n).map(|k| ((k * 7 + 3) % 11) as f64 / 5.0 - 1.0).collect();
+            let jet = HornerJet::new(&c);
+            for t in [-0.25, 0.0, 0.1, 0.5, 0.73, 1.0, 1.5] {
+                let (v, d) = jet.eval(t);
+                let (rv, rd) = de_casteljau_with_derivative(&c, t);
+                let scale = c.iter().map(|x| x.abs()).sum::<f64>() * (1.0 + t.abs()).powi(n as i32);
+                assert!((v - rv).abs() <= 1e-13 * scale, "degree {n} at {t}: {v} vs {rv}");
+                assert!((d - rd).abs() <= 1e-13 * n as f64 * scale, "degree {n} at {t}: {d} vs {rd}");
+            }
+        }
     }
 
     #[test]

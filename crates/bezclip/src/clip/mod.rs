@@ -52,7 +52,7 @@ pub mod hull;
 pub mod trace;
 
 use crate::bernstein::{
-    coeff_bounds, eval_coeffs, eval_coeffs_with_derivative, restrict_in_place, restrict_pair_in_place, split_in_place, Bernstein, Coeffs,
+    coeff_bounds, eval_coeffs, restrict_in_place, restrict_pair_in_place, split_in_place, Bernstein, Coeffs, HornerJet,
 };
 use smallvec::{Array, SmallVec};
 
@@ -196,11 +196,17 @@ impl<A: Array<Item = f64>> Piece<A> {
     }
 
     fn tolerance(&self, opts: &RootOptions) -> PieceTolerance {
+        self.tolerance_and_bounds(opts).0
+    }
+
+    /// The tolerance, and the least and greatest coefficient of p (from
+    /// the same pass: the roundoff scales with the largest magnitude).
+    fn tolerance_and_bounds(&self, opts: &RootOptions) -> (PieceTolerance, (f64, f64)) {
         let n = self.n1 as f64;
-        let scale = self.c().iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        let roundoff = ROUNDOFF_ULPS * f64::EPSILON * n * scale;
+        let (lo, hi) = coeff_bounds(self.c());
+        let roundoff = ROUNDOFF_ULPS * f64::EPSILON * n * hi.max(-lo);
         let env = self.e().iter().fold(0.0f64, |m, x| m.max(*x));
-        PieceTolerance { max: opts.value_tol + env + roundoff, roundoff }
+        (PieceTolerance { max: opts.value_tol + env + roundoff, roundoff }, (lo, hi))
     }
 
     /// The tolerance at local s (the envelope evaluated there).
@@ -309,9 +315,8 @@ fn solve_with<A: Array<Item = f64>>(
         if examined > MAX_PIECES {
             return Err(SolveError::TooManyPieces { pieces: MAX_PIECES });
         }
-        let tol = piece.tolerance(opts);
+        let (tol, (lo, hi)) = piece.tolerance_and_bounds(opts);
         let vt = tol.max;
-        let (lo, hi) = coeff_bounds(piece.c());
         if lo > vt || hi < -vt {
             drop_top(&mut work);
             continue;
@@ -470,8 +475,27 @@ fn split_top<A: Array<Item = f64>>(work: &mut SmallVec<[Piece<A>; 8]>, s: f64) {
     if !e.is_empty() {
         split_in_place(e, s, le);
     }
+    if c[0] == 0.0 {
+        nudge_zero_cut(lc, c);
+    }
     piece.a = left.b;
     work.push(left);
+}
+
+/// A cut exactly on a zero of p makes it an end of both halves, where
+/// neither could tell a crossing from a touching (each would report a
+/// crossing: a touching at the middle of a symmetric curve would be lost).
+/// The shared end value becomes the least normal number with the sign of p
+/// just left of the cut (its last nonzero coefficient there), a change
+/// far below any tolerance: a crossing then changes sign inside the right
+/// half, and a touching changes sign in neither.
+fn nudge_zero_cut(left: &mut [f64], right: &mut [f64]) {
+    let n = left.len() - 1;
+    if let Some(&before) = left[..n].iter().rev().find(|&&x| x != 0.0) {
+        let v = f64::MIN_POSITIVE.copysign(before);
+        left[n] = v;
+        right[0] = v;
+    }
 }
 
 /// The zero of a piece with at most one sign change and one zero in it
@@ -585,6 +609,10 @@ fn tiny_piece<A: Array<Item = f64>>(piece: &Piece<A>, opts: &RootOptions, tol: &
 /// any f64 width).
 pub const MAX_NEWTON_STEPS: usize = 1 << 7;
 
+/// The share of the parameter tolerance that the predicted error of a last
+/// Newton step must stay below (see [`converge_bracketed`]).
+const QUADRATIC_MARGIN: f64 = 0.1;
+
 /// The zero of a monotone polynomial whose end coefficients differ in sign
 /// (or one is zero), in local \[0, 1\], to within `param_tol`.
 ///
@@ -619,9 +647,12 @@ fn converge_bracketed(c: &[f64], start: Option<f64>, param_tol: f64, stats: &mut
     let (mut lo, mut hi) = (0.0f64, 1.0f64);
     let lo_negative = c0 < 0.0;
     let mut s = start.unwrap_or_else(|| polygon_crossing(c));
+    let jet = HornerJet::new(c);
+    // The last Newton step taken (infinite after a bisection).
+    let mut last_newton = f64::INFINITY;
     for _ in 0..MAX_NEWTON_STEPS {
         stats.newton_steps += 1;
-        let (f, df) = eval_coeffs_with_derivative(c, s);
+        let (f, df) = jet.eval(s);
         if f == 0.0 {
             return Ok(s);
         }
@@ -637,8 +668,19 @@ fn converge_bracketed(c: &[f64], start: Option<f64>, param_tol: f64, stats: &mut
             return Ok((s - step).clamp(lo, hi));
         }
         let mut next = s - step;
-        if !(next > lo && next < hi) {
+        if next > lo && next < hi {
+            // Converging quadratically (steps shrinking as their squares),
+            // the error left after this step is about K·step² with
+            // K = |step| / |last step|²: below a tenth of the tolerance, the
+            // step that would confirm it is not needed.
+            let converging = last_newton.is_finite() && step.abs() <= 0.5 * last_newton;
+            if converging && step.abs().powi(3) <= QUADRATIC_MARGIN * param_tol * last_newton * last_newton {
+                return Ok(next);
+            }
+            last_newton = step.abs();
+        } else {
             next = 0.5 * (lo + hi);
+            last_newton = f64::INFINITY;
         }
         if hi - lo <= param_tol {
             return Ok(next);
@@ -758,6 +800,34 @@ mod tests {
         let mut st = SolveStats::default();
         let r = find_roots(p, &RootOptions::new(1e-14, vt), &mut st).unwrap();
         (r, st)
+    }
+
+    #[test]
+    fn a_zero_on_the_first_cut_keeps_its_kind() {
+        // x = 2t - 1: every product below is exactly zero at t = 1/2, where
+        // the first split cuts.
+        let x = Bernstein::new(&[-1.0, 1.0]);
+        let x2 = x.mul(&x);
+        // x²/5 + x⁴ (a circle inside a parabola at its vertex): one
+        // touching, convex halves that each end on it.
+        let (r, _) = solve(&x2.mul(&x2).add(&x2.scale(0.2)), 0.0);
+        let got: Vec<(f64, bool)> = r.roots.iter().map(|z| (z.t, z.tangent)).collect();
+        assert!(got.len() == 1 && (got[0].0 - 0.5).abs() <= 1e-12 && got[0].1, "{got:?}");
+        let band = x2.sub(&Bernstein::new(&[0.25]).elevate(2));
+        // x²·(x² - 1/4): a touching at 1/2 between crossings at 1/4 and 3/4.
+        let (r, _) = solve(&x.mul(&x).mul(&band), 0.0);
+        let got: Vec<(f64, bool)> = r.roots.iter().map(|z| (z.t, z.tangent)).collect();
+        assert_eq!(got.len(), 3, "{got:?}");
+        for ((t, tangent), (want, touching)) in got.iter().zip([(0.25, false), (0.5, true), (0.75, false)]) {
+            assert!((t - want).abs() <= 1e-12 && *tangent == touching, "{got:?}");
+        }
+        // x·(x² - 1/4): three crossings, the middle one on the cut.
+        let (r, _) = solve(&x.mul(&band), 0.0);
+        let got: Vec<(f64, bool)> = r.roots.iter().map(|z| (z.t, z.tangent)).collect();
+        assert_eq!(got.len(), 3, "{got:?}");
+        for ((t, tangent), want) in got.iter().zip([0.25, 0.5, 0.75]) {
+            assert!((t - want).abs() <= 1e-12 && !tangent, "{got:?}");
+        }
     }
 
     #[test]

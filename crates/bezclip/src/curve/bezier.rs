@@ -56,6 +56,39 @@ impl Derived {
     }
 }
 
+/// The squared offset Σ_c (X_c - q_c W)² expanded by the query point,
+/// Σ_c X_c² - 2 Σ_c q_c (X_c W) + |q|² W², its terms formed once (all of
+/// degree 2n), with the coefficient maxima that bound their roundoff.
+#[derive(Clone, Debug, PartialEq)]
+struct SquareTerms {
+    /// Σ_c X_c².
+    squares: Bernstein,
+    /// X_c W.
+    cross: [Bernstein; 3],
+    /// W².
+    weight_square: Bernstein,
+    /// max_k |X_c coefficient k|.
+    x_max: [f64; 3],
+    /// max_k W coefficient k.
+    w_max: f64,
+}
+
+impl SquareTerms {
+    fn new(x: &[Bernstein; 3], w: &Bernstein, dim: usize) -> Self {
+        let degree = 2 * x[0].degree().max(w.degree());
+        let d = dim.min(3);
+        let squares = crate::bernstein::dot(&x[..d], &x[..d]).elevate_to(degree);
+        let cross = std::array::from_fn(|c| if c < d { x[c].mul(w).elevate_to(degree) } else { Bernstein::new(&[0.0]) });
+        Self {
+            squares,
+            cross,
+            weight_square: w.square().elevate_to(degree),
+            x_max: std::array::from_fn(|c| x[c].max_abs()),
+            w_max: w.max_abs(),
+        }
+    }
+}
+
 /// A rational Bézier curve in 2D or 3D (2D curves have a zero z).
 #[derive(Clone, Debug, PartialEq)]
 pub struct RationalBezierCurve {
@@ -67,6 +100,10 @@ pub struct RationalBezierCurve {
     /// Derived polynomials, formed on first use (a restricted piece that is
     /// only tested never pays for them).
     derived: OnceLock<Derived>,
+    /// The expansion of the squared offset, formed on first use; not by a
+    /// restricted piece ([`Self::restrict`]), which is formed for a query
+    /// or two and forms its offsets directly.
+    square_terms: Option<OnceLock<SquareTerms>>,
 }
 
 impl RationalBezierCurve {
@@ -102,7 +139,7 @@ impl RationalBezierCurve {
     /// From homogeneous numerators and weight polynomial (same degree, or W of
     /// degree 0).
     pub fn from_homogeneous(x: [Bernstein; 3], w: Bernstein, dim: usize) -> Self {
-        Self { dim, x, w, derived: OnceLock::new() }
+        Self { dim, x, w, derived: OnceLock::new(), square_terms: Some(OnceLock::new()) }
     }
 
     /// 2 or 3.
@@ -191,7 +228,8 @@ impl RationalBezierCurve {
     /// The piece on \[a, b\] as a curve on \[0, 1\].
     pub fn restrict(&self, a: f64, b: f64) -> RationalBezierCurve {
         let w = if self.is_polynomial() { self.w.clone() } else { self.w.restrict(a, b) };
-        Self::from_homogeneous([self.x[0].restrict(a, b), self.x[1].restrict(a, b), self.x[2].restrict(a, b)], w, self.dim)
+        let x = [self.x[0].restrict(a, b), self.x[1].restrict(a, b), self.x[2].restrict(a, b)];
+        Self { square_terms: None, ..Self::from_homogeneous(x, w, self.dim) }
     }
 
     /// Axis-aligned box of the control points (it contains the curve).
@@ -251,6 +289,38 @@ impl RationalBezierCurve {
         }
     }
 
+    /// Σ_c (X_c - q_c W)² + a·W², the numerator of |P(t) - q|² + a (over
+    /// W², degree 2n), as one linear combination of terms formed once per
+    /// curve, with W² at that degree and a bound of the numerator's
+    /// roundoff on every coefficient:
+    /// 4·((2n + 1) + d + 2)·ε·B with B = Σ_c max|X_c|² +
+    /// 2 Σ_c |q_c|·max|X_c|·max W + (|q|² + |a|)·max W², the formation
+    /// error of the products plus that of the combination. The expansion
+    /// cancels where |q| is large against the distance: callers compare
+    /// the bound with their tolerance and form the offsets directly when
+    /// it is too large.
+    /// `None` for a restricted piece.
+    pub fn offset_square_numerator(&self, q: &Vec3, a: f64) -> Option<(Bernstein, f64, &Bernstein)> {
+        let terms = self.square_terms.as_ref()?.get_or_init(|| SquareTerms::new(&self.x, &self.w, self.dim));
+        let d = self.dim;
+        let q2: f64 = q[..d].iter().map(|v| v * v).sum();
+        let mut c = crate::bernstein::Coeffs::from_slice(terms.squares.coeffs());
+        for (ci, wi) in c.iter_mut().zip(terms.weight_square.coeffs()) {
+            *ci += (q2 + a) * wi;
+        }
+        let mut bound = (q2 + a.abs()) * terms.w_max * terms.w_max;
+        for k in 0..d {
+            if q[k] != 0.0 {
+                for (ci, ti) in c.iter_mut().zip(terms.cross[k].coeffs()) {
+                    *ci -= 2.0 * q[k] * ti;
+                }
+            }
+            bound += terms.x_max[k] * (terms.x_max[k] + 2.0 * q[k].abs() * terms.w_max);
+        }
+        let ulps = (terms.squares.degree() + d + 3) as f64;
+        Some((Bernstein::from_coeffs(c), crate::bernstein::FORMATION_ULPS * ulps * f64::EPSILON * bound, &terms.weight_square))
+    }
+
     /// Y_c = X_c - q_c W: the numerators of P(t) - q.
     pub fn offset_numerators(&self, q: &Vec3) -> [Bernstein; 3] {
         // One pass per component where X_c has W's degree (an unused
@@ -291,6 +361,30 @@ mod tests {
         let r = c.restrict(0.25, 0.5);
         assert!((crate::math::dist(&r.eval(0.5), &c.eval(0.375))) < 1e-15);
         assert_eq!(c.weights()[1], s);
+    }
+
+    #[test]
+    fn offset_square_expansion_matches_the_distance() {
+        let rational = RationalBezierCurve::new(
+            &[[0.3, -0.8, 0.1], [1.2, 0.4, -0.6], [-0.5, 0.9, 0.7], [0.8, -0.2, 0.4]],
+            Some(&[0.7, 2.5, 0.4, 1.3]),
+            3,
+        );
+        let planar = RationalBezierCurve::new(&[[-1.0, 1.0, 0.0], [0.0, -1.0, 0.0], [1.0, 1.0, 0.0]], None, 2);
+        for (curve, q, a) in [(&rational, [0.4, 0.1, -0.3], -0.09), (&rational, [-2.0, 3.0, 1.0], 0.0), (&planar, [0.0, 0.4, 0.0], -0.16)] {
+            let (numerator, roundoff, w2) = curve.offset_square_numerator(&q, a).expect("a whole curve caches its expansion");
+            assert!(roundoff > 0.0 && roundoff < 1e-11, "{roundoff}");
+            for i in 0..=16 {
+                let t = i as f64 / 16.0;
+                // Independently: |P(t) - q|² + a from the point, times W².
+                let w = curve.weight().eval(t);
+                let want = (crate::math::dist(&curve.eval(t), &q).powi(2) + a) * w * w;
+                assert!((numerator.eval(t) - want).abs() <= roundoff + 1e-14 * want.abs().max(1.0), "at {t}");
+                assert!((w2.eval(t) - w * w).abs() <= 1e-14 * w * w);
+            }
+        }
+        // A restricted piece forms its offsets directly.
+        assert!(rational.restrict(0.2, 0.4).offset_square_numerator(&[0.0; 3], 0.0).is_none());
     }
 
     #[test]

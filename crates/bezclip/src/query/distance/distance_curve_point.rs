@@ -7,18 +7,37 @@
 //! located to tol / |P'|max).
 
 use crate::curve::Curve;
-use crate::math::Vec3;
-use crate::query::extrema::extrema_curve_point::{stationary_points, Candidate};
+use crate::math::{self, Vec3};
+use crate::query::curve_roots::zeros_on_curve;
+use crate::query::extrema::extrema_curve_point::Candidate;
 use crate::query::{DistanceResult, Place, QueryError, QueryOptions, QueryStats};
 
-/// The closest place on the curve to q and its distance.
+/// The closest place on the curve to q and its distance: the nearest of the
+/// local minima (rising zeros of the tangency numerator), the stretches of
+/// equal distance and the end points and joints, the first of equals in
+/// that order. Only the winner becomes a [`Place`].
 pub(crate) fn closest_on_curve(curve: &Curve, q: &Vec3, opts: &QueryOptions, stats: &mut QueryStats) -> Result<Candidate, QueryError> {
-    let (stationary, ends) = stationary_points(curve, q, true, opts, stats)?;
-    let best = stationary.into_iter().chain(ends).min_by(|a, b| a.distance.total_cmp(&b.distance)).expect("a curve has end points");
-    let mut place = best.place;
-    place.kind = None;
-    place.param_interval = None;
-    Ok(Candidate { place, distance: best.distance })
+    let (zeros, stretches) = zeros_on_curve(curve, opts.tolerance, true, stats, |piece| (piece.tangency_numerator(q), None))?;
+    let mut best = (f64::INFINITY, 0.0, [0.0; 3]);
+    let mut consider = |t: f64, p: Vec3| {
+        let d = math::dist(&p, q);
+        if d < best.0 {
+            best = (d, t, p);
+        }
+    };
+    for z in &zeros {
+        consider(z.t, curve.pieces[z.piece].bezier.eval(z.s));
+    }
+    for s in &stretches {
+        consider(s.t0, curve.pieces[s.piece].bezier.eval(s.s0));
+    }
+    for piece in &curve.pieces {
+        consider(piece.t0, piece.bezier.start_point());
+    }
+    let last = curve.pieces.last().expect("a curve has a piece");
+    consider(last.t1, last.bezier.end_point());
+    let (distance, t, p) = best;
+    Ok(Candidate { place: Place::on_curve(t, p), distance })
 }
 
 /// `distance` between a curve and a point.

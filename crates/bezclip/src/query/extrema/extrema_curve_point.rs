@@ -29,22 +29,18 @@ pub struct Candidate {
     pub distance: f64,
 }
 
-/// Every stationary point of |P(t) - q| (only the local minima with
-/// `minima_only`) plus the end points and joints (with `kind == None`).
-pub(crate) fn stationary_points(
+/// Every stationary point of |P(t) - q| plus the end points and joints
+/// (with `kind == None`). The global minimum alone needs only the rising
+/// zeros, without the envelope that decides touchings: see
+/// [`crate::query::distance::distance_curve_point`].
+fn stationary_points(
     curve: &Curve,
     q: &Vec3,
-    minima_only: bool,
     opts: &QueryOptions,
     stats: &mut QueryStats,
 ) -> Result<(Vec<Candidate>, Vec<Candidate>), QueryError> {
-    let (zeros, stretches) = zeros_on_curve(curve, opts.tolerance, minima_only, stats, |piece| {
+    let (zeros, stretches) = zeros_on_curve(curve, opts.tolerance, false, stats, |piece| {
         let poly = piece.tangency_numerator(q);
-        if minima_only {
-            // Only crossings from - to + matter for minima: touchings, and
-            // with them the envelope that decides them, are not needed.
-            return (poly, None);
-        }
         let d = piece.dim();
         let y = piece.offset_numerators(q);
         let yb = piece.offset_term_bounds(q);
@@ -55,7 +51,7 @@ pub(crate) fn stationary_points(
     for z in &zeros {
         let piece = &curve.pieces[z.piece];
         let p = piece.bezier.eval(z.s);
-        let kind = if minima_only { ExtremumKind::Min } else { classify(curve, q, z.t, opts) };
+        let kind = classify(curve, q, z.t, opts);
         let mut place = Place::on_curve(z.t, p);
         place.kind = Some(kind);
         stationary.push(Candidate { distance: math::dist(&p, q), place });
@@ -101,7 +97,7 @@ fn classify(curve: &Curve, q: &Vec3, t: f64, opts: &QueryOptions) -> ExtremumKin
 /// `extrema` of a curve against a point: every stationary point of the
 /// distance, and the global min and max with end points included.
 pub fn extrema_curve_point(curve: &Curve, q: &Vec3, opts: &QueryOptions, stats: &mut QueryStats) -> Result<ExtremaResult, QueryError> {
-    let (stationary, ends) = stationary_points(curve, q, false, opts, stats)?;
+    let (stationary, ends) = stationary_points(curve, q, opts, stats)?;
     Ok(assemble_extrema(stationary, ends))
 }
 

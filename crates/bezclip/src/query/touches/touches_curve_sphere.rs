@@ -35,15 +35,23 @@ pub fn sphere_test_envelope(piece: &RationalBezierCurve, sphere: &Sphere, tol: f
 /// is under 1 % of the geometric part everywhere, the constant is used (no
 /// products); else the roundoff is carried as a polynomial.
 pub fn sphere_test(piece: &RationalBezierCurve, sphere: &Sphere, tol: f64) -> (Bernstein, Bernstein) {
+    let r2 = sphere.radius * sphere.radius;
+    let geometric = 2.0 * sphere.radius * tol + tol * tol;
+    // First from the curve's expansion by the center (a linear combination
+    // of terms formed once), where its roundoff stays as small against the
+    // tolerance; a center far off the curve's scale forms the offsets.
+    if let Some((numerator, roundoff, w2)) = piece.offset_square_numerator(&sphere.center, -r2) {
+        if roundoff <= 0.01 * geometric * w2.bounds().0 {
+            return (numerator, w2.scale(geometric).shift(roundoff));
+        }
+    }
     let d = piece.dim();
     let y = piece.offset_numerators(&sphere.center);
     let w2 = piece.weight().square();
-    let r2 = sphere.radius * sphere.radius;
     let squares_deg = 2 * y[0].degree();
     let w2e = if w2.degree() < squares_deg { w2.elevate_to(squares_deg) } else { w2 };
     let numerator = dot(&y[..d], &y[..d]).add_scaled(&w2e, -r2);
     let k = (squares_deg as f64 + 1.0) * f64::EPSILON;
-    let geometric = 2.0 * sphere.radius * tol + tol * tol;
     // Constant bound: products of Bernstein polynomials have coefficients at
     // most the product of the factors' largest ones.
     let w_max = piece.weight().max_abs();
