@@ -75,8 +75,8 @@ pub fn clip_to_band(c: &[f64], band: f64) -> Option<(f64, f64)> {
     if c.len() == 1 {
         return if c[0].abs() <= band { Some((0.0, 1.0)) } else { None };
     }
-    if c.len() <= PAIRWISE_MAX {
-        return clip_to_band_pairwise(c, band);
+    if c.len() <= WALK_MAX {
+        return clip_to_band_walk(c, band);
     }
     // Only the chain that can reach the band matters on each side: when every
     // coefficient is >= -band the upper condition holds everywhere.
@@ -94,58 +94,88 @@ pub fn clip_to_band(c: &[f64], band: f64) -> Option<(f64, f64)> {
     }
 }
 
-/// Up to this many coefficients the band is clipped pairwise (O(n²) short
-/// branch-free loops beat building the chains at these sizes).
-const PAIRWISE_MAX: usize = 16;
+/// Up to this many coefficients the hull is walked from its ends
+/// ([`reach_from_start`]) instead of built as chains.
+const WALK_MAX: usize = 16;
 
-/// [`clip_to_band`] by pairs: the hull's part inside the strip |y| <= band is
-/// the convex hull of the control points inside the strip and of the points
-/// where the segments P_iP_j cross y = ±band (every hull edge is such a
-/// segment, and every segment lies in the hull); its x-extent is the
-/// extent of those points.
-fn clip_to_band_pairwise(c: &[f64], band: f64) -> Option<(f64, f64)> {
-    debug_assert!(c.len() <= PAIRWISE_MAX);
-    let n = (c.len() - 1) as f64;
-    // Split the indices: above the strip, below it, inside it.
-    let (mut above, mut below, mut inside) = ([0u8; PAIRWISE_MAX], [0u8; PAIRWISE_MAX], [0u8; PAIRWISE_MAX]);
-    let (mut na, mut nb, mut ni) = (0, 0, 0);
-    for (k, &ck) in c.iter().enumerate() {
-        if ck > band {
-            above[na] = k as u8;
-            na += 1;
-        } else if ck < -band {
-            below[nb] = k as u8;
-            nb += 1;
-        } else {
-            inside[ni] = k as u8;
-            ni += 1;
+/// 1/k for the slopes of the walk.
+const INVERSE: [f64; WALK_MAX] = {
+    let mut t = [0.0; WALK_MAX];
+    let mut k = 1;
+    while k < WALK_MAX {
+        t[k] = 1.0 / k as f64;
+        k += 1;
+    }
+    t
+};
+
+/// Where the lower chain of the points (k, y_k), k < `n1`, walked from
+/// k = 0, first reaches y <= `level`, in index units (0 when y_0 does), or
+/// `None` when no point reaches it. The chain's next vertex from vertex i
+/// is the point of least slope to its right (the farthest of equal ones);
+/// the first edge that ends at or below the level crosses it. Typically
+/// one edge: n multiplications and one division, where the pairwise
+/// extent of every crossing segment costs a division per pair.
+fn reach_from_start(n1: usize, y: impl Fn(usize) -> f64, level: f64) -> Option<f64> {
+    let (mut i, mut yi) = (0, y(0));
+    if yi <= level {
+        return Some(0.0);
+    }
+    loop {
+        let (mut next, mut least) = (None, 0.0);
+        for j in i + 1..n1 {
+            let slope = (y(j) - yi) * INVERSE[j - i];
+            if slope < least || (next.is_some() && slope == least) {
+                (next, least) = (Some(j), slope);
+            }
         }
-    }
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for &k in &inside[..ni] {
-        lo = lo.min(k as f64);
-        hi = hi.max(k as f64);
-    }
-    // Segments from above the strip to points below it cross y = band (and,
-    // when band > 0, y = -band too: that crossing lies between, so the
-    // extent is set by the y = band one on the side of the point above).
-    let mut cross = |i: usize, j: usize, level: f64| {
-        let x = i as f64 + (c[i] - level) / (c[i] - c[j]) * (j as f64 - i as f64);
-        lo = lo.min(x);
-        hi = hi.max(x);
-    };
-    for &i in &above[..na] {
-        for &j in below[..nb].iter().chain(&inside[..ni]) {
-            cross(i as usize, j as usize, band);
+        // No point to the right lies lower: the chain never descends again.
+        let j = next?;
+        let yj = y(j);
+        if yj <= level {
+            return Some(i as f64 + (yi - level) / (yi - yj) * (j - i) as f64);
         }
+        (i, yi) = (j, yj);
     }
-    for &i in &below[..nb] {
-        for &j in above[..na].iter().chain(&inside[..ni]) {
-            cross(i as usize, j as usize, -band);
-        }
+}
+
+/// [`hull_sublevel`] for at most [`WALK_MAX`] coefficients, in index
+/// units: the lower chain (or the upper one, as the lower chain of -c
+/// against -level) walked from both ends.
+fn sublevel_walk(c: &[f64], level: f64, lower: bool) -> Option<(f64, f64)> {
+    let n = c.len() - 1;
+    let sign = if lower { 1.0 } else { -1.0 };
+    let lo = reach_from_start(n + 1, |k| sign * c[k], sign * level)?;
+    let hi = n as f64 - reach_from_start(n + 1, |k| sign * c[n - k], sign * level)?;
+    Some((lo, hi))
+}
+
+/// Where the hull of the points (k, y_k) first meets the strip
+/// |y| <= `band`, walked from k = 0 (see [`clip_to_band_walk`]).
+fn strip_from_start(n1: usize, y: impl Fn(usize) -> f64, band: f64) -> Option<f64> {
+    let y0 = y(0);
+    if y0.abs() <= band {
+        Some(0.0)
+    } else if y0 > band {
+        reach_from_start(n1, y, band)
+    } else {
+        reach_from_start(n1, |k| -y(k), band)
     }
-    if lo <= hi {
-        Some(((lo / n).clamp(0.0, 1.0), (hi / n).clamp(0.0, 1.0)))
+}
+
+/// [`clip_to_band`] by walking the hull from its ends: at each end the
+/// clip starts where the hull first meets the strip |y| <= band, which
+/// for an end point above the strip is where the lower chain first
+/// reaches `band` (the upper chain is above it there), for one below
+/// where the upper chain first reaches `-band`.
+fn clip_to_band_walk(c: &[f64], band: f64) -> Option<(f64, f64)> {
+    debug_assert!(c.len() <= WALK_MAX);
+    let n = c.len() - 1;
+    let lo = strip_from_start(n + 1, |k| c[k], band)?;
+    let hi = n as f64 - strip_from_start(n + 1, |k| c[n - k], band)?;
+    let nf = n as f64;
+    if lo <= hi + 4.0 * f64::EPSILON * nf {
+        Some(((lo.min(hi) / nf).clamp(0.0, 1.0), (lo.max(hi) / nf).clamp(0.0, 1.0)))
     } else {
         None
     }
@@ -162,40 +192,15 @@ fn clip_to_band_pairwise(c: &[f64], band: f64) -> Option<(f64, f64)> {
 /// For more than 256 coefficients (degree 255; far beyond any query).
 pub fn hull_sublevel(c: &[f64], level: f64, lower: bool) -> Option<(f64, f64)> {
     assert!(c.len() <= 256, "hull clipping supports degree up to 255");
-    if c.len() > PAIRWISE_MAX {
+    if c.len() > WALK_MAX {
         return sublevel(c, &chain(c, lower), level, lower);
     }
-    // The hull's part on the level's side is the hull of the control points
-    // there and of the points where segments from the others cross the
-    // level (every hull edge is such a segment): its x-extent is theirs.
-    let (mut there, mut others) = ([0u8; PAIRWISE_MAX], [0u8; PAIRWISE_MAX]);
-    let (mut nt, mut no) = (0, 0);
-    for (k, &ck) in c.iter().enumerate() {
-        if (lower && ck <= level) || (!lower && ck >= level) {
-            there[nt] = k as u8;
-            nt += 1;
-        } else {
-            others[no] = k as u8;
-            no += 1;
-        }
-    }
-    if nt == 0 {
-        return None;
-    }
-    if no == 0 {
-        return Some((0.0, 1.0)); // Every point (a constant, too) reaches it.
+    if c.len() == 1 {
+        let reaches = if lower { c[0] <= level } else { c[0] >= level };
+        return reaches.then_some((0.0, 1.0));
     }
     let n = (c.len() - 1) as f64;
-    let (mut lo, mut hi) = (there[0] as f64, there[nt - 1] as f64);
-    for &i in &others[..no] {
-        let (i, ci) = (i as usize, c[i as usize]);
-        for &j in &there[..nt] {
-            let j = j as usize;
-            let x = i as f64 + (ci - level) / (ci - c[j]) * (j as f64 - i as f64);
-            lo = lo.min(x);
-            hi = hi.max(x);
-        }
-    }
+    let (lo, hi) = sublevel_walk(c, level, lower)?;
     Some(((lo / n).clamp(0.0, 1.0), (hi / n).clamp(0.0, 1.0)))
 }
 
@@ -232,7 +237,7 @@ mod tests {
         assert_eq!(hull_sublevel(&[0.5], 1.0, true), Some((0.0, 1.0)));
         assert_eq!(hull_sublevel(&[0.5], 1.0, false), None);
         // Against the hull itself, sampled, on random polygons, both sides,
-        // short (pairwise) and long (chains): x reaches the level where some
+        // short (walked) and long (chains): x reaches the level where some
         // segment between two control points does at x.
         let mut seed = 7u64;
         let mut rnd = || {
@@ -280,7 +285,7 @@ mod tests {
     }
 
     #[test]
-    fn pairwise_and_chain_clips_agree() {
+    fn walked_and_chain_clips_agree() {
         // A small deterministic generator: the two methods on random polygons.
         let mut seed = 0x9E3779B97F4A7C15u64;
         let mut next = || {
@@ -301,7 +306,7 @@ mod tests {
                     _ => None,
                 }
             };
-            let pairs = clip_to_band_pairwise(&c, band);
+            let pairs = clip_to_band_walk(&c, band);
             match (chains, pairs) {
                 (None, None) => {}
                 (Some(a), Some(b)) => {

@@ -533,6 +533,10 @@ fn monotone_piece<A: Array<Item = f64>>(
     Ok(())
 }
 
+/// The local parameter tolerance of a first, rough location of a convex
+/// piece's critical point: enough to tell two crossings from none.
+const ROUGH_CRITICAL_TOL: f64 = 1e-3;
+
 /// A convex (`sign` +1) or concave (-1) piece: its one crossing when its
 /// ends differ in sign, else the critical point of p (the zero of the
 /// monotone p') decides: no zero, one touching, or a split there (returned)
@@ -563,10 +567,31 @@ fn convex_piece<A: Array<Item = f64>>(
         monotone_piece(piece, Some(start), opts, tol, stats, out)?;
         return Ok(None);
     }
-    // p' is monotone with a sign change (p itself is not monotone).
+    // p' is monotone with a sign change (p itself is not monotone). Its
+    // zero is first located roughly: where p there is beyond the
+    // tolerance on the other side of zero from both ends, the piece holds
+    // two simple crossings, one on each side, polished in place.
     let d: Coeffs = piece.c().windows(2).map(|w| w[1] - w[0]).collect();
     let width = piece.b - piece.a;
-    let s = converge_monotone(&d, opts.param_tol / width, stats).map_err(|_| SolveError::NoConvergence { lo: piece.a, hi: piece.b })?;
+    let no_convergence = |_| SolveError::NoConvergence { lo: piece.a, hi: piece.b };
+    let rough = converge_monotone(&d, ROUGH_CRITICAL_TOL.max(opts.param_tol / width), stats).map_err(no_convergence)?;
+    if c0 * cn > 0.0 && sign * c0 > 0.0 && sign * eval_coeffs(piece.c(), rough) < -piece.tolerance_at(rough, opts, tol) {
+        let jet = HornerJet::new(piece.c());
+        let local_tol = opts.param_tol / width;
+        // Convex (concave) with ends above (below) zero: falling then rising
+        // (rising then falling). Newton from the outer end stays on its side.
+        let (rising_left, falling_left) = (sign < 0.0, sign > 0.0);
+        if !opts.rising_only || rising_left {
+            let t = newton_in_bracket(&jet, (0.0, rough), !falling_left, 0.0, local_tol, stats).map_err(no_convergence)?;
+            out.roots.push(Root { t: piece.a + t * width, tangent: false });
+        }
+        if !opts.rising_only || !rising_left {
+            let t = newton_in_bracket(&jet, (rough, 1.0), falling_left, 1.0, local_tol, stats).map_err(no_convergence)?;
+            out.roots.push(Root { t: piece.a + t * width, tangent: false });
+        }
+        return Ok(None);
+    }
+    let s = converge_bracketed(&d, Some(rough), opts.param_tol / width, stats).map_err(no_convergence)?;
     let edge = opts.param_tol / width;
     if s <= edge || s >= 1.0 - edge {
         // The critical point sits on an end: the piece is monotone in effect.
@@ -644,10 +669,25 @@ fn converge_bracketed(c: &[f64], start: Option<f64>, param_tol: f64, stats: &mut
     if n == 1 || param_tol >= 1.0 {
         return Ok(chord);
     }
-    let (mut lo, mut hi) = (0.0f64, 1.0f64);
-    let lo_negative = c0 < 0.0;
-    let mut s = start.unwrap_or_else(|| polygon_crossing(c));
-    let jet = HornerJet::new(c);
+    let start = start.unwrap_or_else(|| polygon_crossing(c));
+    newton_in_bracket(&HornerJet::new(c), (0.0, 1.0), c0 < 0.0, start, param_tol, stats)
+}
+
+/// The one zero of p (its jet) in the bracket (lo, hi), where p changes
+/// sign (`lo_negative`: p(lo) < 0), by Newton's method from `start`; a
+/// step that would leave the bracket is replaced by bisection, and a step
+/// below `param_tol` (or one whose error, predicted from quadratic
+/// convergence, is under a tenth of it) ends it.
+fn newton_in_bracket(
+    jet: &HornerJet,
+    bracket: (f64, f64),
+    lo_negative: bool,
+    start: f64,
+    param_tol: f64,
+    stats: &mut SolveStats,
+) -> Result<f64, SolveError> {
+    let (mut lo, mut hi) = bracket;
+    let mut s = start;
     // The last Newton step taken (infinite after a bisection).
     let mut last_newton = f64::INFINITY;
     for _ in 0..MAX_NEWTON_STEPS {
