@@ -118,7 +118,7 @@ pub struct Root {
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Roots {
     /// Isolated zeros, sorted by t, each once.
-    pub roots: Vec<Root>,
+    pub roots: SmallVec<[Root; 4]>,
     /// Stretches where p is zero within the value tolerance, sorted.
     pub zero_intervals: Vec<[f64; 2]>,
 }
@@ -402,20 +402,18 @@ fn one_crossing<A: Array<Item = f64>>(piece: &Piece<A>, opts: &RootOptions, tol:
     if c0 * cn >= 0.0 || c0.abs() <= band(0) || cn.abs() <= band(n) {
         return false;
     }
-    // Sign variations of p - E and p + E together, in one pass.
+    // Sign variations of p - E and p + E together, in one pass. An interior
+    // coefficient exactly zero counts as positive: that can only add
+    // variations to the count that skips it (the ends are nonzero, of
+    // opposite signs, so both counts are odd), so a count of one is exact.
     let (mut down, mut up) = (0, 0);
-    let (mut last_down, mut last_up) = (c0 - band(0), c0 + band(0));
+    let (mut last_down, mut last_up) = (c0 - band(0) < 0.0, c0 + band(0) < 0.0);
     for (k, &ck) in c.iter().enumerate().skip(1) {
         let b = band(k);
-        let (vd, vu) = (ck - b, ck + b);
-        if vd != 0.0 {
-            down += usize::from((vd < 0.0) != (last_down < 0.0));
-            last_down = vd;
-        }
-        if vu != 0.0 {
-            up += usize::from((vu < 0.0) != (last_up < 0.0));
-            last_up = vu;
-        }
+        let (vd, vu) = (ck - b < 0.0, ck + b < 0.0);
+        down += usize::from(vd != last_down);
+        up += usize::from(vu != last_up);
+        (last_down, last_up) = (vd, vu);
     }
     down == 1 && up == 1
 }

@@ -28,6 +28,10 @@ pub struct CurveZero {
     pub tangent: bool,
 }
 
+/// The zeros of a kernel's function on a curve, sorted by parameter (a
+/// few, held inline).
+pub type CurveZeros = smallvec::SmallVec<[CurveZero; 4]>;
+
 /// A stretch where the function is zero within tolerance, in curve parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CurveStretch {
@@ -83,8 +87,8 @@ pub fn zeros_on_curve(
     rising_only: bool,
     stats: &mut QueryStats,
     mut build: impl FnMut(&RationalBezierCurve) -> (Bernstein, Option<Bernstein>),
-) -> Result<(Vec<CurveZero>, Vec<CurveStretch>), QueryError> {
-    let mut zeros: Vec<CurveZero> = Vec::new();
+) -> Result<(CurveZeros, Vec<CurveStretch>), QueryError> {
+    let mut zeros = CurveZeros::new();
     let mut stretches: Vec<CurveStretch> = Vec::new();
     for (i, piece) in curve.pieces.iter().enumerate() {
         let (p, envelope) = build(&piece.bezier);
