@@ -432,19 +432,19 @@ fn shape_of(c: &[f64], slack: f64) -> Shape {
     if n == 0 {
         return Shape::Monotone;
     }
-    let (mut up, mut down) = (true, true);
-    for w in c.windows(2) {
-        up &= w[1] - w[0] >= -slack;
-        down &= w[1] - w[0] <= slack;
-    }
-    if up || down {
-        return Shape::Monotone;
-    }
+    // First and second differences in one pass.
+    let (mut up, mut down) = (c[1] - c[0] >= -slack, c[1] - c[0] <= slack);
     let (mut convex, mut concave) = (true, true);
     for w in c.windows(3) {
+        let d = w[2] - w[1];
+        up &= d >= -slack;
+        down &= d <= slack;
         let d2 = w[2] - 2.0 * w[1] + w[0];
         convex &= d2 >= -slack;
         concave &= d2 <= slack;
+    }
+    if up || down {
+        return Shape::Monotone;
     }
     if convex {
         Shape::Convex(1.0)
