@@ -461,14 +461,10 @@ impl Bernstein2 {
         self.restrict_v_in_place(v0, v1);
     }
 
-    /// Makes `self` the restriction of `src` (of the same degrees) to
+    /// Makes `self` the restriction of `src` (of any degrees) to
     /// \[u0, u1\] × \[v0, v1\], reusing `self`'s storage.
-    ///
-    /// # Panics
-    /// If the degrees differ.
     pub fn assign_restricted(&mut self, src: &Bernstein2, u0: f64, u1: f64, v0: f64, v1: f64) {
-        assert!(self.degree_u == src.degree_u && self.degree_v == src.degree_v, "assign_restricted needs equal degrees");
-        self.coeffs.copy_from_slice(&src.coeffs);
+        self.assign(src);
         self.restrict_in_place(u0, u1, v0, v1);
     }
 

@@ -620,11 +620,20 @@ fn screen(
     let ptol = [ptol(speed_u), ptol(speed_v)];
     let mut out = Screened { survivors: Vec::new(), kept: Vec::with_capacity(8) };
     // The nets of each cell (W²'s only when it is not a constant), their
-    // storage recycled through `spare`.
-    // Capacities for a typical patch (a dozen cells live at once).
-    let mut spare: Vec<Bernstein2> = Vec::with_capacity(16);
+    // storage recycled through `spare`, which the thread keeps from one
+    // screening to the next.
+    let mut spare = SPARE_NETS.with(|s| std::mem::take(&mut *s.borrow_mut()));
+    let copy = |net: &Bernstein2, spare: &mut Vec<Bernstein2>| match spare.pop() {
+        Some(mut storage) => {
+            storage.assign(net);
+            storage
+        }
+        None => net.clone(),
+    };
+    // Capacity for a typical patch (a dozen cells live at once).
     let mut stack: Vec<ScreenCell> = Vec::with_capacity(16);
-    stack.push((ParamBox::UNIT, 0usize, bounds.d2.clone(), (!constant_w).then(|| bounds.w2.clone())));
+    let (d2, w2) = (copy(&bounds.d2, &mut spare), (!constant_w).then(|| copy(&bounds.w2, &mut spare)));
+    stack.push((ParamBox::UNIT, 0usize, d2, w2));
     while let Some((cell, depth, d2, w2_cell)) = stack.pop() {
         let w2 = w2_cell.as_ref().unwrap_or(&bounds.w2);
         let r = *best + tol;
@@ -686,8 +695,20 @@ fn screen(
             }
         }
     }
+    spare.truncate(MAX_SPARE_NETS);
+    SPARE_NETS.with(|s| *s.borrow_mut() = spare);
     out
 }
+
+thread_local! {
+    /// Net storage that [`screen`] recycles, kept between screenings on
+    /// this thread (a batch's points reuse it instead of allocating).
+    static SPARE_NETS: std::cell::RefCell<Vec<Bernstein2>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// Most nets kept in [`SPARE_NETS`] (a screening of a typical patch holds
+/// a dozen at once).
+const MAX_SPARE_NETS: usize = 32;
 
 /// A cell of the screening: its box, depth, and nets of |Y|² and (when it
 /// is not a constant) W² on it.
