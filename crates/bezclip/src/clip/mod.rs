@@ -578,12 +578,12 @@ fn convex_piece<A: Array<Item = f64>>(
         let local_tol = opts.param_tol / width;
         // Convex (concave) with ends above (below) zero: falling then rising
         // (rising then falling). Newton from the outer end stays on its side.
-        let (rising_left, falling_left) = (sign < 0.0, sign > 0.0);
-        if !opts.rising_only || rising_left {
+        let falling_left = sign > 0.0;
+        if !opts.rising_only || !falling_left {
             let t = newton_in_bracket(&jet, (0.0, rough), !falling_left, 0.0, local_tol, stats).map_err(no_convergence)?;
             out.roots.push(Root { t: piece.a + t * width, tangent: false });
         }
-        if !opts.rising_only || !rising_left {
+        if !opts.rising_only || falling_left {
             let t = newton_in_bracket(&jet, (rough, 1.0), falling_left, 1.0, local_tol, stats).map_err(no_convergence)?;
             out.roots.push(Root { t: piece.a + t * width, tangent: false });
         }
