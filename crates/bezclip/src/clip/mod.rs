@@ -633,7 +633,7 @@ fn tiny_piece<A: Array<Item = f64>>(piece: &Piece<A>, opts: &RootOptions, tol: &
 pub const MAX_NEWTON_STEPS: usize = 1 << 7;
 
 /// The share of the parameter tolerance that the predicted error of a last
-/// Newton step must stay below (see [`converge_bracketed`]).
+/// Newton step must stay below (see [`newton_in_bracket`]).
 const QUADRATIC_MARGIN: f64 = 0.1;
 
 /// The zero of a monotone polynomial whose end coefficients differ in sign
@@ -642,7 +642,7 @@ const QUADRATIC_MARGIN: f64 = 0.1;
 /// Clipping has already isolated it (a monotone piece holds one simple
 /// zero), so it is polished by Newton's method inside the bracket \[0, 1\],
 /// a step that would leave the bracket being replaced by bisection.
-/// Measured on the shared workloads, a Newton step (one de Casteljau pass)
+/// Measured on the shared workloads, a Newton step (one Horner pass)
 /// costs about a third of a clip (hull plus restriction) and both converge
 /// quadratically at a simple root; clipping each isolated piece down to
 /// 1/8 or 1/2 of its width before Newton was 15 % and 10 % slower on W1.
@@ -651,9 +651,8 @@ pub fn converge_monotone(c: &[f64], param_tol: f64, stats: &mut SolveStats) -> R
 }
 
 /// The one zero in local \[0, 1\] of coefficients whose ends differ in sign,
-/// by safeguarded Newton from `start` (default: the chord's zero): a step
-/// that would leave the sign-changing bracket is replaced by bisection, and
-/// a step below `param_tol` ends it.
+/// by [`newton_in_bracket`] on \[0, 1\] from `start` (default: where the
+/// control polygon crosses zero).
 fn converge_bracketed(c: &[f64], start: Option<f64>, param_tol: f64, stats: &mut SolveStats) -> Result<f64, SolveError> {
     let n = c.len() - 1;
     let (c0, cn) = (c[0], c[n]);

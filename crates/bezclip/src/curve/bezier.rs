@@ -373,7 +373,9 @@ mod tests {
         let planar = RationalBezierCurve::new(&[[-1.0, 1.0, 0.0], [0.0, -1.0, 0.0], [1.0, 1.0, 0.0]], None, 2);
         for (curve, q, a) in [(&rational, [0.4, 0.1, -0.3], -0.09), (&rational, [-2.0, 3.0, 1.0], 0.0), (&planar, [0.0, 0.4, 0.0], -0.16)] {
             let (numerator, roundoff, w2) = curve.offset_square_numerator(&q, a).expect("a whole curve caches its expansion");
-            assert!(roundoff > 0.0 && roundoff < 1e-11, "{roundoff}");
+            // A bound of a few hundred ulps of the numerator's scale, not a
+            // vacuous one.
+            assert!(roundoff > 0.0 && roundoff < 1e-12 * numerator.max_abs().max(1.0), "{roundoff}");
             for i in 0..=16 {
                 let t = i as f64 / 16.0;
                 // Independently: |P(t) - q|² + a from the point, times W².

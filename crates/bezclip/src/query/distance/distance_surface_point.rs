@@ -623,12 +623,10 @@ fn screen(
     // storage recycled through `spare`, which the thread keeps from one
     // screening to the next.
     let mut spare = SPARE_NETS.with(|s| std::mem::take(&mut *s.borrow_mut()));
-    let copy = |net: &Bernstein2, spare: &mut Vec<Bernstein2>| match spare.pop() {
-        Some(mut storage) => {
-            storage.assign(net);
-            storage
-        }
-        None => net.clone(),
+    let copy = |net: &Bernstein2, spare: &mut Vec<Bernstein2>| {
+        let mut out = storage_for(net, spare);
+        out.assign(net);
+        out
     };
     // Capacity for a typical patch (a dozen cells live at once).
     let mut stack: Vec<ScreenCell> = Vec::with_capacity(16);
@@ -706,6 +704,12 @@ thread_local! {
     static SPARE_NETS: std::cell::RefCell<Vec<Bernstein2>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
+/// Storage for a net like `net`: a spare one (of any degrees: it is
+/// assigned before use), or a copy of `net` when none is left.
+fn storage_for(net: &Bernstein2, spare: &mut Vec<Bernstein2>) -> Bernstein2 {
+    spare.pop().unwrap_or_else(|| net.clone())
+}
+
 /// Most nets kept in [`SPARE_NETS`] (a screening of a typical patch holds
 /// a dozen at once).
 const MAX_SPARE_NETS: usize = 32;
@@ -745,7 +749,7 @@ fn jump_to_depth_2(
     live.sort_by(|a, b| b.0.total_cmp(&a.0));
     for (_, c) in live {
         let mut restricted = |net: &Bernstein2| {
-            let mut out = spare.pop().unwrap_or_else(|| net.clone());
+            let mut out = storage_for(net, spare);
             out.assign_restricted(net, c.u[0], c.u[1], c.v[0], c.v[1]);
             out
         };
@@ -765,7 +769,7 @@ const JUMP_CELLS: usize = 4;
 /// the halves in u marked in `halves` are split in v (the others' quarters
 /// are left as they come from `spare`).
 fn quarters(net: &Bernstein2, halves: [bool; 2], spare: &mut Vec<Bernstein2>) -> [Bernstein2; 4] {
-    let mut take = || spare.pop().unwrap_or_else(|| net.clone());
+    let mut take = || storage_for(net, spare);
     let (mut lo, mut hi) = (take(), take());
     net.split_u_into(0.5, &mut lo, &mut hi);
     let mut q: [Bernstein2; 4] = std::array::from_fn(|_| take());

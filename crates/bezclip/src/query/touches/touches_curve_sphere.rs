@@ -27,8 +27,12 @@ pub fn sphere_test_envelope(piece: &RationalBezierCurve, sphere: &Sphere, tol: f
     sphere_test(piece, sphere, tol).1
 }
 
-/// [`sphere_test_numerator`] and [`sphere_test_envelope`] together, sharing
-/// the offsets Y_c and W². The roundoff of Σ Y_c² is, to first order,
+/// [`sphere_test_numerator`] and [`sphere_test_envelope`] together. First
+/// from the curve's expansion by the center
+/// ([`RationalBezierCurve::offset_square_numerator`], one linear
+/// combination of terms formed once per curve) where its roundoff bound is
+/// under 1 % of the geometric part everywhere; else from the offsets Y_c
+/// and W² formed here. The roundoff of Σ Y_c² is, to first order,
 /// ε·(2·Σ|Y_c|·yb_c + (2n+1)·Σ|Y_c|²) with yb_c = |X_c| + |c_c|·W the
 /// error scale of Y_c (see [`crate::query::curve_roots::dot_roundoff_envelope`]).
 /// Where a constant bound of that roundoff, from coefficient maxima alone,
@@ -37,9 +41,7 @@ pub fn sphere_test_envelope(piece: &RationalBezierCurve, sphere: &Sphere, tol: f
 pub fn sphere_test(piece: &RationalBezierCurve, sphere: &Sphere, tol: f64) -> (Bernstein, Bernstein) {
     let r2 = sphere.radius * sphere.radius;
     let geometric = 2.0 * sphere.radius * tol + tol * tol;
-    // First from the curve's expansion by the center (a linear combination
-    // of terms formed once), where its roundoff stays as small against the
-    // tolerance; a center far off the curve's scale forms the offsets.
+    // A center far off the curve's scale forms the offsets instead.
     if let Some((numerator, roundoff, w2)) = piece.offset_square_numerator(&sphere.center, -r2) {
         if roundoff <= 0.01 * geometric * w2.bounds().0 {
             return (numerator, w2.scale(geometric).shift(roundoff));
